@@ -286,26 +286,73 @@ impl Irregularity {
         self.distance.is_empty()
     }
 
-    /// Channel values at distance s, linear interpolation; zero outside the record.
+    /// Channel values at distance s (cubic Hermite, see [`Self::at_with_slope`]); zero outside
+    /// the record.
     pub fn at(&self, s: f64) -> [f64; 4] {
+        self.at_with_slope(s).0
+    }
+
+    /// Channel values and their slopes d/ds at distance s; zero outside the record.
+    ///
+    /// Piecewise cubic Hermite with three-point node slopes (exact for quadratics, also on
+    /// uneven records), so the interpolant and its slope are continuous. A linear interpolant's
+    /// slope jumps at every sample: at 70 km/h and 0.25 m spacing that is a 78 Hz train of
+    /// rail-velocity steps which excites the wheel-on-rail resonance and inflates dQ/Q.
+    pub fn at_with_slope(&self, s: f64) -> ([f64; 4], [f64; 4]) {
         let d = &self.distance;
-        if d.len() < 2 || !(s >= d[0] && s <= d[d.len() - 1]) {
-            return [0.0; 4];
+        let n = d.len();
+        if n < 2 || !(s >= d[0] && s <= d[n - 1]) {
+            return ([0.0; 4], [0.0; 4]);
         }
-        let j = d.partition_point(|&x| x <= s).clamp(1, d.len() - 1);
-        let t = (s - d[j - 1]) / (d[j] - d[j - 1]);
-        let mut out = [0.0; 4];
+        let j = d.partition_point(|&x| x <= s).clamp(1, n - 1);
+        let (i0, i1) = (j - 1, j);
+        let h = d[i1] - d[i0];
+        let t = (s - d[i0]) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        let (h00, h10, h01, h11) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + t, -2.0 * t3 + 3.0 * t2, t3 - t2);
+        let (g00, g10, g01, g11) = (6.0 * (t2 - t), 3.0 * t2 - 4.0 * t + 1.0, 6.0 * (t - t2), 3.0 * t2 - 2.0 * t);
+        let mut val = [0.0; 4];
+        let mut slope = [0.0; 4];
         for c in 0..4 {
             let v = &self.channels[c];
-            out[c] = v[j - 1] + t * (v[j] - v[j - 1]);
+            let (m0, m1) = (self.node_slope(c, i0), self.node_slope(c, i1));
+            val[c] = h00 * v[i0] + h10 * h * m0 + h01 * v[i1] + h11 * h * m1;
+            slope[c] = (g00 * v[i0] + g01 * v[i1]) / h + g10 * m0 + g11 * m1;
         }
-        out
+        (val, slope)
+    }
+
+    /// Slope at node i of channel c: the derivative of the parabola through i-1, i, i+1
+    /// (one-sided at the ends).
+    fn node_slope(&self, c: usize, i: usize) -> f64 {
+        let (d, v) = (&self.distance, &self.channels[c]);
+        let n = d.len();
+        if n == 2 {
+            return (v[1] - v[0]) / (d[1] - d[0]);
+        }
+        let k = i.clamp(1, n - 2);
+        let (ha, hb) = (d[k] - d[k - 1], d[k + 1] - d[k]);
+        let (sa, sb) = ((v[k] - v[k - 1]) / ha, (v[k + 1] - v[k]) / hb);
+        if i == k {
+            (hb * sa + ha * sb) / (ha + hb)
+        } else if i == 0 {
+            // parabola through nodes 0, 1, 2, evaluated at node 0
+            sa - ha * (sb - sa) / (ha + hb)
+        } else {
+            sb + hb * (sb - sa) / (ha + hb)
+        }
     }
 
     /// Per-rail irregularities at distance s.
     pub fn rails(&self, s: f64) -> RailIrregularity {
-        let [v, a, c, g] = self.at(s);
-        RailIrregularity { z_left: v - 0.5 * c, z_right: v + 0.5 * c, y_left: a - 0.5 * g, y_right: a + 0.5 * g }
+        self.rails_with_slope(s).0
+    }
+
+    /// Per-rail irregularities and their slopes d/ds at distance s.
+    pub fn rails_with_slope(&self, s: f64) -> (RailIrregularity, RailIrregularity) {
+        let (x, dx) = self.at_with_slope(s);
+        let split = |[v, a, c, g]: [f64; 4]| RailIrregularity { z_left: v - 0.5 * c, z_right: v + 0.5 * c, y_left: a - 0.5 * g, y_right: a + 0.5 * g };
+        (split(x), split(dx))
     }
 }
 
@@ -373,6 +420,39 @@ mod tests {
         let c = Irregularity::generate(Spectrum::GermanHigh, &GenerateOptions { seed: 8, ..o }).unwrap();
         let a = Irregularity::generate(Spectrum::GermanHigh, &o).unwrap();
         assert_ne!(a.channels[0], c.channels[0]);
+    }
+
+    #[test]
+    fn hermite_interpolant_is_smooth_and_accurate() {
+        // exact for quadratics on an uneven grid (value and slope), including the end intervals
+        let d = vec![0.0, 0.3, 0.5, 1.1, 1.4, 2.0];
+        let q = |s: f64| 1.0 + 2.0 * s - 0.7 * s * s;
+        let dq = |s: f64| 2.0 - 1.4 * s;
+        let mut r = Irregularity { distance: d.clone(), ..Default::default() };
+        r.channels = [d.iter().map(|&s| q(s)).collect(), vec![0.0; 6], vec![0.0; 6], vec![0.0; 6]];
+        for k in 0..=200 {
+            let s = 2.0 * k as f64 / 200.0;
+            let (v, g) = r.at_with_slope(s);
+            assert!((v[0] - q(s)).abs() < 1e-12 && (g[0] - dq(s)).abs() < 1e-11, "s = {s}");
+        }
+        // a 1 m wave at 0.1 m spacing: value error ~ (k h)^3 / 48 relative; slope continuous
+        let h = 0.1;
+        let k = 2.0 * PI;
+        let d: Vec<f64> = (0..=100).map(|i| i as f64 * h).collect();
+        let mut r = Irregularity { distance: d.clone(), ..Default::default() };
+        r.channels = [d.iter().map(|&s| (k * s).sin()).collect(), vec![0.0; 101], vec![0.0; 101], vec![0.0; 101]];
+        let (mut ev, mut es) = (0.0f64, 0.0f64);
+        for i in 100..900 {
+            let s = i as f64 * 0.01 + 0.0037;
+            let (v, g) = r.at_with_slope(s);
+            ev = ev.max((v[0] - (k * s).sin()).abs());
+            es = es.max((g[0] / k - (k * s).cos()).abs());
+        }
+        assert!(ev < (k * h).powi(3) / 24.0 && es < (k * h).powi(2) / 4.0, "value {ev:.2e}, slope {es:.2e}");
+        for i in 1..100 {
+            let (a, b) = (r.at_with_slope(d[i] - 1e-9).1[0], r.at_with_slope(d[i] + 1e-9).1[0]);
+            assert!((a - b).abs() < 1e-6, "slope jumps at node {i}: {a} vs {b}");
+        }
     }
 
     #[test]

@@ -99,13 +99,14 @@ pub struct IrregularityCfg {
     pub seed: u64,
     /// Wavelength band kept (m). Default [1, 120].
     pub wavelengths: [f64; 2],
-    /// Sample spacing (m). Default 0.25.
+    /// Sample spacing (m). Default 0.1 (ten samples per shortest default wavelength: the cubic
+    /// interpolant then keeps the amplitude of a 1 m wave within 1 %).
     pub spacing: f64,
 }
 
 impl Default for IrregularityCfg {
     fn default() -> Self {
-        IrregularityCfg { enabled: false, spectrum: "chinese-trunk".into(), seed: 1, wavelengths: [1.0, 120.0], spacing: 0.25 }
+        IrregularityCfg { enabled: false, spectrum: "chinese-trunk".into(), seed: 1, wavelengths: [1.0, 120.0], spacing: 0.1 }
     }
 }
 

@@ -114,7 +114,7 @@ impl Sim {
             .iter()
             .filter(|b| b.kind == BodyKind::Wheelset)
             .fold((f64::MAX, f64::MIN), |(a, b), w| (a.min(w.pos[0]), b.max(w.pos[0])));
-        let irr_origin = case.start + xs_min - IRR_LEAD;
+        let irr_origin = case.start + xs_max + IRR_LEAD;
         let irr = if case.irregularities.enabled {
             let ic = &case.irregularities;
             let spec = crate::line::Spectrum::from_name(&ic.spectrum)?;
@@ -556,30 +556,26 @@ impl Sim {
 
     /// Rails under a wheelset at line position `sw`: the track module's rail motion (y right,
     /// z down) turned into the vehicle's axes (y left, z up), plus the irregularities, which are
-    /// faded in over the first IRR_FADE m of their record; their rates by central difference.
+    /// faded in over the first IRR_FADE m of their record; their rates from the record's slope.
     fn rails_at(&self, sw: f64, speed: f64) -> [RailMotion; 2] {
         let mut rails = [RailMotion::default(); 2];
         for (rail, p) in rails.iter_mut().zip(self.track.rail_points(sw)) {
             *rail = RailMotion { y: -p.y, z: -p.z, vy: -p.vy, vz: -p.vz, roll: p.roll };
         }
         if !self.irr.is_none() {
-            let h = 0.05;
-            let at = |x: f64| {
-                let u = x - self.irr_origin;
-                let f = (u / IRR_FADE).clamp(0.0, 1.0);
-                let r = self.irr.rails(u);
-                crate::line::RailIrregularity { z_left: f * r.z_left, z_right: f * r.z_right, y_left: f * r.y_left, y_right: f * r.y_right }
-            };
-            let (a, b, c) = (at(sw), at(sw + h), at(sw - h));
-            let rate = speed / (2.0 * h);
-            rails[0].y -= a.y_left;
-            rails[0].z -= a.z_left;
-            rails[0].vy -= (b.y_left - c.y_left) * rate;
-            rails[0].vz -= (b.z_left - c.z_left) * rate;
-            rails[1].y -= a.y_right;
-            rails[1].z -= a.z_right;
-            rails[1].vy -= (b.y_right - c.y_right) * rate;
-            rails[1].vz -= (b.z_right - c.z_right) * rate;
+            let u = sw - self.irr_origin;
+            let (f, df) = if u <= 0.0 { (0.0, 0.0) } else if u >= IRR_FADE { (1.0, 0.0) } else { (u / IRR_FADE, 1.0 / IRR_FADE) };
+            let (r, dr) = self.irr.rails_with_slope(u);
+            // value f r, rate v d(f r)/ds: the interpolant's own slope, continuous along the line
+            let rate = |x: f64, dx: f64| speed * (df * x + f * dx);
+            rails[0].y -= f * r.y_left;
+            rails[0].z -= f * r.z_left;
+            rails[0].vy -= rate(r.y_left, dr.y_left);
+            rails[0].vz -= rate(r.z_left, dr.z_left);
+            rails[1].y -= f * r.y_right;
+            rails[1].z -= f * r.z_right;
+            rails[1].vy -= rate(r.y_right, dr.y_right);
+            rails[1].vz -= rate(r.z_right, dr.z_right);
         }
         rails
     }
@@ -690,8 +686,9 @@ impl Sim {
     }
 }
 
-/// The irregularity record starts this far behind the rearmost wheel (m) and fades in over
-/// IRR_FADE (m) from there, so the wheels never run onto the start of the record.
+/// The irregularity record starts this far ahead of the leading wheel (m) and fades in over
+/// IRR_FADE (m) from there: the static equilibrium is found on the ideal track, and no wheel
+/// meets the irregularities as a step.
 const IRR_LEAD: f64 = 5.0;
 const IRR_FADE: f64 = 20.0;
 

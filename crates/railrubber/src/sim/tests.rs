@@ -259,3 +259,19 @@ fn profile_and_simplified_contact_agree_on_the_quasi_static_net_lateral_force() 
     eprintln!("net H simplified {ha:.1} N, profile {hb:.1} N");
     assert!((ha - hb).abs() < 0.03 * ha.abs(), "simplified {ha:.1} N vs profile {hb:.1} N");
 }
+
+#[test]
+fn irregular_run_starts_on_the_ideal_track_and_fades_the_irregularities_in() {
+    // Regression: the record used to start behind the rearmost wheel, so the static equilibrium
+    // was sought on irregular rails under part-faded profile contact and did not converge.
+    let r = tangent(1.5, &format!("{PROFILE}\n[irregularities]\nenabled = true\n"));
+    assert!(r.stop.is_none(), "{:?}", r.stop);
+    let q: f64 = r.meta.static_loads.iter().sum();
+    assert!((q - r.meta.total_mass * GRAVITY).abs() < 1e-6 * q, "{q}");
+    let t = r.channel("t").unwrap();
+    let y = r.channel("ws1.y").unwrap();
+    // 5 m lead at 19.4 m/s: nothing moves laterally for the first 0.25 s, then the rails do.
+    let before = t.iter().zip(y).filter(|(t, _)| **t < 0.2).fold(0.0f64, |a, (_, v)| a.max(v.abs()));
+    let after = t.iter().zip(y).filter(|(t, _)| **t > 1.0).fold(0.0f64, |a, (_, v)| a.max(v.abs()));
+    assert!(before < 1e-12 && after > 1e-5, "lateral before {before:e} m, after {after:e} m");
+}
