@@ -72,6 +72,8 @@ pub struct Sim {
     pending: Option<Error>,
     /// Line position where the irregularity record starts (behind the rearmost wheel).
     irr_origin: f64,
+    /// Rail head (contact) height above the shear centre (m); 0 on rigid track.
+    rail_head: f64,
     pub model: Model,
     pub line: Line,
     wheelsets: Vec<(usize, WheelsetContact)>,
@@ -131,6 +133,7 @@ impl Sim {
         } else {
             Irregularity::none()
         };
+        let rail_head = if case.track.model == TrackKind::Flexible { case.track.parameters()?.rail.head_offset } else { 0.0 };
         let track = case.track.build(case.integrator, case.start + xs_min, case.start + xs_max, 2 * model.bodies.len())?;
         if let Track::Flexible(t) = &track {
             t.check_dt(case.dt)?;
@@ -193,6 +196,7 @@ impl Sim {
             loads: Vec::with_capacity(8),
             pending: None,
             irr_origin,
+            rail_head,
             wheelsets,
             n,
             x: vec![0.0; n + 1],
@@ -283,7 +287,9 @@ impl Sim {
                 let sw = s + self.model.bodies[*bi].pos[0] + self.st[*bi].q[0];
                 for r in 0..2 {
                     let f = &self.wheel[k][r].f;
-                    self.loads.push(WheelLoad { rail: r, x: sw, fz: f[2], fy: f[1], mx: 0.0 });
+                    // the lateral force acts at the head, rail_head above the shear centre
+                    let mx = self.wheel[k][r].rail_moment + self.rail_head * f[1];
+                    self.loads.push(WheelLoad { rail: r, x: sw, fz: f[2], fy: f[1], mx });
                 }
             }
             if let Err(e) = self.track.set_loads(&self.loads) {
@@ -560,7 +566,9 @@ impl Sim {
     fn rails_at(&self, sw: f64, speed: f64) -> [RailMotion; 2] {
         let mut rails = [RailMotion::default(); 2];
         for (rail, p) in rails.iter_mut().zip(self.track.rail_points(sw)) {
-            *rail = RailMotion { y: -p.y, z: -p.z, vy: -p.vy, vz: -p.vz, roll: p.roll };
+            // the head moves sideways with the rail's roll about its shear centre
+            let h = self.rail_head;
+            *rail = RailMotion { y: -(p.y + h * p.roll), z: -p.z, vy: -(p.vy + h * p.vroll), vz: -p.vz, roll: p.roll };
         }
         if !self.irr.is_none() {
             let u = sw - self.irr_origin;

@@ -173,6 +173,10 @@ pub struct WheelForces {
     pub power: f64,
     /// Profile model: the wheelset is beyond the contact table (flange climb).
     pub beyond_table: bool,
+    /// Moment of the vertical contact forces on the rail about its head centre line, in the
+    /// track's axes (N m about +x; x forward, y right, z down): sum of e_k Q_k with e_k the
+    /// point's lateral offset (right +) from the head centre. Zero for the simplified model.
+    pub rail_moment: f64,
 }
 
 /// Per-wheelset constants derived once.
@@ -300,7 +304,7 @@ impl WheelRail {
             spin_torque += -rr * fx - side * mz * sd;
             loc[5] += mz * cd;
             let power = -(fx * cr[0] + fy * cr[1] + mz * cr[2]) * vr;
-            out[w] = WheelForces { q: f[2], y_out: -side * f[1], f, normal: n, flange: ff, penetration: pen, creep: cr, creep_force: [fx, fy], spin_moment: mz, power, beyond_table: false };
+            out[w] = WheelForces { q: f[2], y_out: -side * f[1], f, normal: n, flange: ff, penetration: pen, creep: cr, creep_force: [fx, fy], spin_moment: mz, power, beyond_table: false, rail_moment: 0.0 };
         }
         // The spin DOF turns about the axle. A normal force on a surface of revolution has no
         // moment about its axis, so only the creep forces (in wheelset axes) and the spin moment

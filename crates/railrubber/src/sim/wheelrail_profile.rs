@@ -118,7 +118,8 @@ impl ProfileWheelRail {
                 p.y_rel *= side;
                 p.contact_angle += side * rails[w].roll;
                 p.x = -p.y_rel * sy + side * p.rolling_radius * slopes[k] * ty;
-                apps[w][k] = rails[w].z - z - roll * p.y_rel - gaps[k];
+                // the rail's roll also lowers or raises the head at the point's offset from its centre
+                apps[w][k] = rails[w].z + side * p.y_rail * rails[w].roll - z - roll * p.y_rel - gaps[k];
             }
             cts[w] = wc;
         }
@@ -178,6 +179,7 @@ impl ProfileWheelRail {
                 let f = [ft[0], ft[1] - side * sd * n, ft[2] + cd * n];
                 let m = cross(&arm, &f);
                 let mt = cross(&arm, &ft);
+                wf.rail_moment -= side * p.y_rail * f[2];
                 for i in 0..3 {
                     loc[i] += f[i];
                     loc[3 + i] += m[i] + mzv[i];
@@ -409,5 +411,30 @@ mod tests {
         let (g0, a0) = low(0.0);
         assert!(a8 > 0.8 && a0 < 0.1, "contact angle {a8} at the flange, {a0} centred");
         assert!(g8 < g0 - 1e-3, "the wheel must rise on its flange: gap {g8} vs {g0}");
+    }
+
+    #[test]
+    fn flange_contact_loads_the_gauge_side_of_the_rail_head_and_mirrors() {
+        // Track axes x forward, y right, z down: a vertical load on the gauge side of the left
+        // rail (e > 0) gives mx = e Q > 0; the mirrored state gives the opposite moment on the
+        // right rail. The arm is the flange point's offset from the head centre (tens of mm).
+        let cfg = ContactCfg { model: ContactModel::Profile, ..ContactCfg::default() };
+        let p = ProfileWheelRail::build(&cfg, 0.625).unwrap();
+        let rails = [RailMotion::default(); 2];
+        let at = |y: f64| {
+            let mut st = BodyState::default();
+            st.q[1] = y;
+            st.q[2] = p.static_height(1.2e5) - 2e-3;
+            let mut g = [0.0; 6];
+            p.forces(&st, 19.4, 0.0, &rails, false, &mut g)
+        };
+        let (l, r) = (at(0.0095), at(-0.0095));
+        assert!(l[0].flange > 0.0 && r[1].flange > 0.0, "flange forces {} {}", l[0].flange, r[1].flange);
+        let arm = l[0].rail_moment / l[0].q;
+        assert!(arm > 0.005 && arm < 0.04, "left rail: mx / Q = {arm} m");
+        assert!((l[0].rail_moment + r[1].rail_moment).abs() < 1e-9 * l[0].rail_moment.abs(), "{} vs {}", l[0].rail_moment, r[1].rail_moment);
+        // centred: tread contacts near the head centre, mirror images of each other
+        let c = at(0.0);
+        assert!((c[0].rail_moment + c[1].rail_moment).abs() < 1e-6 * c[0].q && (c[0].rail_moment / c[0].q).abs() < 0.01);
     }
 }
