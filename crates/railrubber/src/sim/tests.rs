@@ -275,3 +275,19 @@ fn irregular_run_starts_on_the_ideal_track_and_fades_the_irregularities_in() {
     let after = t.iter().zip(y).filter(|(t, _)| **t > 1.0).fold(0.0f64, |a, (_, v)| a.max(v.abs()));
     assert!(before < 1e-12 && after > 1e-5, "lateral before {before:e} m, after {after:e} m");
 }
+
+#[test]
+fn flexible_track_rail_roll_coupling_stays_stable_on_straight_track() {
+    // The wheel loads' moment rolls the rails and the head's roll moves the contact. With the
+    // head's roll rate in the creepage, the explicit scheme at dt = 1e-5 s pumped Y to ~20 kN per
+    // wheel within 30 ms (creep damper on the head's torsional inertia); it must stay small.
+    let text = "speed_kmh = 70.0\ndt = 1e-5\nduration = 0.1\noutput_rate = 1000.0\n[track]\nmodel = 'flexible'\n[contact]\nmodel = 'profile'\n[[line]]\nkind = 'tangent'\nlength = 500.0\n";
+    let r = run(Case::from_toml(text).unwrap(), None).unwrap();
+    assert!(r.stop.is_none(), "{:?}", r.stop);
+    // after the creep switch-on transient (2.7 kN at 25 ms, decaying to ~1.1 kN by 0.3 s)
+    let t = r.channel("t").unwrap().to_vec();
+    for c in r.channels.iter().filter(|c| c.name.ends_with("R.Y") || c.name.ends_with("L.Y")) {
+        let m = t.iter().zip(&c.data).filter(|(t, _)| **t > 0.05).fold(0.0f64, |a, (_, v)| a.max(v.abs()));
+        assert!(m < 3e3, "{} reaches {m:.0} N on straight track", c.name);
+    }
+}
