@@ -259,3 +259,40 @@ fn profile_and_simplified_contact_agree_on_the_quasi_static_net_lateral_force() 
     eprintln!("net H simplified {ha:.1} N, profile {hb:.1} N");
     assert!((ha - hb).abs() < 0.03 * ha.abs(), "simplified {ha:.1} N vs profile {hb:.1} N");
 }
+
+#[test]
+fn a_carried_body_adds_the_moment_of_its_frame_loads_to_its_carrier() {
+    // An axle-hung motor 0.45 m behind its axle, carried laterally by the wheelset: in a circle
+    // its centrifugal force m (v^2 kappa cos c - g sin c), applied at its CoG, turns the
+    // wheelset by (x_m - x_w) times that force (statics of a rigid attachment). Before this was
+    // added, the force was moved to the axle and the moment lost (0.28 kN m per wheelset in the
+    // paper's circle; tests/test_curving.py sees it against the linear curving theory).
+    use crate::vehicle::{BodyState, Frame, Model, RubberChoice, TrackPoint, VehicleSpec};
+    let text = "name='t'\nelement=[]\n\
+        [[body]]\nname='ws'\nkind='wheelset'\nmass=2500.0\ninertia=[1200.0,300.0,1200.0]\nposition=[1.4,0.0,0.625]\n\
+        dofs=['x','y','z','roll','pitch','yaw']\nwheel_radius=0.625\n\
+        [[body]]\nname='m'\nkind='rigid'\nmass=2600.0\ninertia=[300.0,350.0,300.0]\nposition=[0.95,0.0,0.9]\n\
+        dofs=['z','pitch']\ncarrier='ws'\n";
+    let spec = VehicleSpec::from_toml(text, "t").unwrap();
+    let model = Model::new(&spec, &RubberChoice::default(), 1e-4).unwrap();
+    let (v, kappa, cant) = (25.0f64, 1.0 / 600.0, 0.04f64);
+    let geo = TrackPoint { curvature: kappa, cant, ..TrackPoint::default() };
+    let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let frames = vec![Frame { r: id, t: [0.0; 3], geo }; 2];
+    let st = vec![BodyState::default(); 2];
+    let mut gen = vec![[0.0; 6]; 2];
+    model.frame_forces(&frames, &st, v, 0.0, &mut gen);
+    let a = v * v * kappa * cant.cos() - GRAVITY * cant.sin();
+    let fy = -2600.0 * a;
+    // Lateral: both bodies' loads on the wheelset.
+    assert!((gen[0][1] - (-5100.0 * a)).abs() < 1e-9 * 5100.0 * a.abs(), "{}", gen[0][1]);
+    // Yaw: dx fy with dx = -0.45 m; the wheelset's own gyroscopic term is zero here (no yaw or
+    // roll rate of the wheelset relative to the frame, Iy Omega only in roll).
+    let mz = -0.45 * fy;
+    assert!((gen[0][5] - mz).abs() < 1e-6 * mz.abs(), "yaw {} vs {mz}", gen[0][5]);
+    // Roll: -dz fy with dz = 0.275 m, on top of the wheelset's gyroscopic Iy Omega v kappa.
+    let mx = -0.275 * fy + 300.0 * (v / 0.625) * v * kappa;
+    assert!((gen[0][3] - mx).abs() < 1e-6 * mx.abs(), "roll {} vs {mx}", gen[0][3]);
+    // The spin DOF gets nothing from the motor's frame loads.
+    assert!(gen[0][4] == 0.0, "{}", gen[0][4]);
+}

@@ -481,6 +481,21 @@ impl Model {
                 };
                 gen[target][d] += f[d];
             }
+            if let Some(c) = b.carrier {
+                // The moved loads act at this body's CoG, not the carrier's: their moment
+                // r x F (r from the carrier's CoG) turns the carrier (roll and yaw only; the
+                // carrier's pitch may be a wheelset spin, which no frame load drives).
+                let pc = self.bodies[c].pos;
+                let r = [b.pos[0] - pc[0], b.pos[1] - pc[1], b.pos[2] - pc[2]];
+                let moved = [if b.dof[0].is_none() { f[0] } else { 0.0 }, if b.dof[1].is_none() { f[1] } else { 0.0 }, 0.0];
+                let m = cross(&r, &moved);
+                if b.dof[3].is_none() {
+                    gen[c][3] += m[0];
+                }
+                if b.dof[5].is_none() {
+                    gen[c][5] += m[2];
+                }
+            }
             let out = &mut gen[i];
             if b.kind == BodyKind::Wheelset {
                 let spin = v / b.wheel_radius;
