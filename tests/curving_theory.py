@@ -286,7 +286,16 @@ class Theory:
                 R[IDX[w + ".yaw"]] = Mz - m_yaw + m_mot - iz * v * v * kp + V.iy_ws * omega * (v * tr.dcant - thd)
                 R[IDX[w + ".dQ"]] = -b * dq + r0 * F - m_roll + V.iy_ws * omega * (pdw + v * kw) + 2 * q0 * (r0 + b * math.tan(lam)) * th
                 if out is not None:
-                    out[w] = dict(F=F, H=-F, joint=V.k_joint * dy + V.c_joint * ddy, dy=dy, Q0=q0, dQ=dq, Mz=Mz)
+                    # Linear creep force of each wheel against mu N: how far into SHE the state is.
+                    ratio = 0.0
+                    for sg in (1.0, -1.0):
+                        fxw = f11 * (sg * (b * kw + lam * yw / r0))
+                        phw = kw - sg * math.sin(lam) / r0 - ea * yw * math.cos(lam) / r0
+                        fyw = -f22 * xi_y - f23 * phw
+                        nw = n0 - sg * dq / (2 * math.cos(lam))
+                        mu = self.friction if self.friction is not None else 0.3
+                        ratio = max(ratio, math.hypot(fxw, fyw) / (mu * nw))
+                    out[w] = dict(F=F, H=-F, joint=V.k_joint * dy + V.c_joint * ddy, dy=dy, Q0=q0, dQ=dq, Mz=Mz, creep_ratio=ratio)
         R[IDX["carbody.y"]] += -(V.m_body + V.m_rod) * a_unb(0.0)
         R[IDX["carbody.yaw"]] += -V.iz_body * v * v * kp
         return R
