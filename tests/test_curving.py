@@ -137,3 +137,35 @@ def test_the_twist_effect_is_resolved(transition_runs):
         effect = abs(with_tw[w]["H"] - without[w]["H"])
         assert effect > 80.0, (w, effect)
         assert abs(h - with_tw[w]["H"]) < 0.15 * effect, (w, h, with_tw[w]["H"], without[w]["H"])
+
+
+def _paper_case(contact, vehicle_text=None):
+    import os
+    here = os.path.dirname(os.path.abspath(__file__))
+    text = open(os.path.join(here, "..", "examples", "liu2024_curve.toml")).read()
+    text = text.replace('model = "flexible"', 'model = "rigid"').replace("dt = 1e-5 ", "dt = 5e-5 ")
+    if contact == "simplified":
+        text = text.replace('model = "profile"', 'model = "simplified"')
+    res = sim.run_case(text, vehicle_text)
+    assert res.stop is None, res.stop
+    t, j, s1 = res["t"], res["primary_joint_lat_ws1R.total"], res["s"] + 6.6
+    entry, exit_ = (s1 > 155) & (s1 < 240), (s1 > 470) & (s1 < 555)
+    return j[(t >= 15) & (t < 22)].mean(), j[entry].min(), j[exit_].min()
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("contact", ["simplified", "profile"])
+def test_fig7_transition_dips_come_from_the_yaw_stiff_primary(contact):
+    # docs/theory/vehicle.md, section 9: with the preset's 8.29 MN/m per box longitudinally the
+    # leading outer joint's force dips to the opposite sign in both transitions (tread curving
+    # of a yaw-stiff bogie before the flange takes over); with the longitudinal joints removed
+    # (0.80 MN/m) the shape is the paper's monotone one.
+    import os
+    here = os.path.dirname(os.path.abspath(__file__))
+    veh = open(os.path.join(here, "..", "crates", "railrubber", "presets", "vehicle", "bobo-locomotive.toml")).read()
+    blocks = veh.split("[[element]]")
+    soft = blocks[0] + "".join("[[element]]" + b for b in blocks[1:] if "primary_joint_lon" not in b.split("\n")[1])
+    circle, entry, exit_ = _paper_case(contact)
+    assert entry < -1500.0 and exit_ < -3000.0 and exit_ < entry, (circle, entry, exit_)
+    circle, entry, exit_ = _paper_case(contact, soft)
+    assert circle > 2500.0 and min(entry, exit_) > -0.15 * circle, (circle, entry, exit_)
