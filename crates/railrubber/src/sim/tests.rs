@@ -290,7 +290,9 @@ fn flexible_track_rail_roll_coupling_stays_stable_on_straight_track() {
         let m = t.iter().zip(&c.data).filter(|(t, _)| **t > 0.05).fold(0.0f64, |a, (_, v)| a.max(v.abs()));
         assert!(m < 3e3, "{} reaches {m:.0} N on straight track", c.name);
     }
+}
 
+#[test]
 fn a_carried_body_adds_the_moment_of_its_frame_loads_to_its_carrier() {
     // An axle-hung motor 0.45 m behind its axle, carried laterally by the wheelset: in a circle
     // its centrifugal force m (v^2 kappa cos c - g sin c), applied at its CoG, turns the
