@@ -15,6 +15,18 @@ fn main() {
     println!("stop: {:?}", r.stop);
     let sim_t = r.meta.steps_done as f64 * r.meta.dt;
     println!("simulated {sim_t:.3} s in {wall:.2} s: RTF {:.3} (setup {:.2} s)", sim_t / wall, (t1 - t0).as_secs_f64());
+    if let Ok(path) = std::env::var("DUMP_BITS") {
+        // Every channel's samples as bits, to compare two builds for bitwise equality.
+        let mut out = String::new();
+        for c in &r.channels {
+            out.push_str(&c.name);
+            for v in &c.data {
+                out.push_str(&format!(" {:016x}", v.to_bits()));
+            }
+            out.push('\n');
+        }
+        std::fs::write(path, out).unwrap();
+    }
     let names = std::env::args().skip(2).collect::<Vec<_>>();
     let t = r.channel("t").unwrap();
     if let Ok(from) = std::env::var("MEAN_FROM") {

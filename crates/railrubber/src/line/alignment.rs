@@ -183,6 +183,22 @@ impl Alignment {
         i.saturating_sub(1)
     }
 
+    /// [`Self::segment_index`] found by walking from `hint` (the index of a nearby position):
+    /// the same index, without the search when consecutive queries stay in one segment.
+    #[inline]
+    pub fn segment_near(&self, hint: usize, s: f64) -> usize {
+        let g = &self.segments;
+        let mut i = hint.min(g.len() - 1);
+        while i + 1 < g.len() && g[i + 1].s0 <= s {
+            i += 1;
+        }
+        // `!(<=)` so that a NaN lands on segment 0 like the binary search.
+        while i > 0 && !(g[i].s0 <= s) {
+            i -= 1;
+        }
+        i
+    }
+
     fn local(&self, s: f64) -> (&Segment, f64) {
         let g = &self.segments[self.segment_index(s)];
         (g, s - g.s0)
@@ -190,21 +206,40 @@ impl Alignment {
 
     /// Curvature (1/m), left positive.
     pub fn curvature(&self, s: f64) -> f64 {
-        let (g, u) = self.local(s);
-        let u = u.clamp(0.0, g.length);
-        g.k0 + (g.k1 - g.k0) * u / g.length
+        self.curvature_in(self.segment_index(s), s)
     }
 
     /// Cant (m), with the sign of the curvature.
     pub fn cant(&self, s: f64) -> f64 {
-        let (g, u) = self.local(s);
-        let u = u.clamp(0.0, g.length);
-        g.c0 + (g.c1 - g.c0) * u / g.length
+        self.cant_in(self.segment_index(s), s)
     }
 
     /// Heading (rad), anticlockwise from the start direction.
     pub fn heading(&self, s: f64) -> f64 {
-        let (g, u) = self.local(s);
+        self.heading_in(self.segment_index(s), s)
+    }
+
+    /// [`Self::curvature`] with the segment index `i` of s already known.
+    #[inline]
+    pub fn curvature_in(&self, i: usize, s: f64) -> f64 {
+        let g = &self.segments[i];
+        let u = (s - g.s0).clamp(0.0, g.length);
+        g.k0 + (g.k1 - g.k0) * u / g.length
+    }
+
+    /// [`Self::cant`] with the segment index `i` of s already known.
+    #[inline]
+    pub fn cant_in(&self, i: usize, s: f64) -> f64 {
+        let g = &self.segments[i];
+        let u = (s - g.s0).clamp(0.0, g.length);
+        g.c0 + (g.c1 - g.c0) * u / g.length
+    }
+
+    /// [`Self::heading`] with the segment index `i` of s already known.
+    #[inline]
+    pub fn heading_in(&self, i: usize, s: f64) -> f64 {
+        let g = &self.segments[i];
+        let u = s - g.s0;
         let uc = u.clamp(0.0, g.length);
         let h = g.heading0 + g.k0 * uc + 0.5 * (g.k1 - g.k0) * uc * uc / g.length;
         h + (u - uc) * if u < 0.0 { g.k0 } else { g.k1 }

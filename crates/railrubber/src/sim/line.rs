@@ -5,7 +5,12 @@
 use crate::error::{check, Error, Result};
 use crate::line::alignment::Alignment as Geometry;
 pub use crate::line::alignment::{Hand, SegmentKind, SegmentSpec};
-use crate::vehicle::{Alignment, TrackPoint};
+use crate::vehicle::model::{mm, mv, rx, rz, sin_cos_small, M3};
+use crate::vehicle::{Alignment, Frame, TrackPoint};
+
+// Gauss-Legendre, 4 points on [-1, 1].
+const XG: [f64; 4] = [-0.861_136_311_594_052_6, -0.339_981_043_584_856_3, 0.339_981_043_584_856_3, 0.861_136_311_594_052_6];
+const WG: [f64; 4] = [0.347_854_845_137_453_9, 0.652_145_154_862_546_1, 0.652_145_154_862_546_1, 0.347_854_845_137_453_9];
 
 /// Piecewise alignment; outside [0, length] the end curvature and cant are held.
 #[derive(Debug, Clone)]
@@ -65,34 +70,91 @@ impl Line {
     }
 }
 
-impl Alignment for Line {
-    fn point(&self, s: f64) -> TrackPoint {
-        let g = &self.geo.segments()[self.geo.segment_index(s)];
+// The solver's per-step geometry (`point_near`, `frame_near`) finds segments by walking from the
+// last step's index and evaluates each quantity once; it gives bitwise the values of the
+// `Alignment` methods below (test `hinted_frames_are_bitwise_the_trait_frames`).
+impl Line {
+    /// `Alignment::point` at s, with the segment index `i` of s known.
+    #[inline]
+    fn point_in(&self, i: usize, s: f64) -> TrackPoint {
+        let g = &self.geo.segments()[i];
         let u = s - g.s0;
         let inside = u >= 0.0 && u <= g.length;
-        let cant = self.geo.cant(s);
-        let r = cant / self.cant_base;
-        // d/ds asin(h(s) / b) with h linear over the segment.
-        let dcant = if inside { (g.c1 - g.c0) / g.length / self.cant_base / (1.0 - r * r).sqrt() } else { 0.0 };
+        let r = self.geo.cant_in(i, s) / self.cant_base;
+        // d/ds asin(h(s) / b) with h linear over the segment; zero where the cant is constant
+        // (the sqrt skipped there gives the same +0 unless |r| >= 1, kept on the long path).
+        let dcant = if !inside {
+            0.0
+        } else if g.c1 == g.c0 && r.abs() < 1.0 {
+            (g.c1 - g.c0) / g.length / self.cant_base
+        } else {
+            (g.c1 - g.c0) / g.length / self.cant_base / (1.0 - r * r).sqrt()
+        };
         TrackPoint {
-            heading: self.geo.heading(s),
-            curvature: self.geo.curvature(s),
+            heading: self.geo.heading_in(i, s),
+            curvature: self.geo.curvature_in(i, s),
             dcurvature: if inside { (g.k1 - g.k0) / g.length } else { 0.0 },
-            cant: r.asin(),
+            // asin(+-0) = +-0: the tangents skip the call.
+            cant: if r == 0.0 { r } else { r.asin() },
             dcant,
         }
+    }
+
+    /// `Alignment::point` at s; `hint` is a nearby position's segment index, updated to s's.
+    #[inline]
+    pub fn point_near(&self, s: f64, hint: &mut usize) -> TrackPoint {
+        *hint = self.geo.segment_near(*hint, s);
+        self.point_in(*hint, s)
+    }
+
+    /// `Alignment::planar_offset(s0, s1)` with the heading h0 at s0 known; the Gauss nodes'
+    /// segments are found by walking from `hint` (the segment of s1).
+    #[inline]
+    fn planar_offset_near(&self, h0: f64, s0: f64, s1: f64, hint: usize) -> (f64, f64) {
+        let (m, r) = (0.5 * (s0 + s1), 0.5 * (s1 - s0));
+        let (mut x, mut y) = (0.0, 0.0);
+        // Nodes from the one nearest s1 back towards s0, summed in the trait method's order.
+        let mut hs = [0.0; 4];
+        let mut i = hint;
+        for k in (0..4).rev() {
+            let sk = m + r * XG[k];
+            i = self.geo.segment_near(i, sk);
+            hs[k] = self.geo.heading_in(i, sk) - h0;
+        }
+        for k in 0..4 {
+            let (sn, cs) = sin_cos_small(hs[k]);
+            x += WG[k] * cs;
+            y += WG[k] * sn;
+        }
+        (x * r, y * r)
+    }
+
+    /// [`crate::vehicle::model::frame_at_with`] (frame at s relative to the reference frame at
+    /// s_ref, `a` = Rx(cant(s_ref))) without repeated segment searches; `hint` as in
+    /// [`Self::point_near`].
+    #[inline]
+    pub fn frame_near(&self, s_ref: f64, p0: &TrackPoint, a: &M3, s: f64, hint: &mut usize) -> Frame {
+        let p = self.point_near(s, hint);
+        let (dx, dy) = self.planar_offset_near(p0.heading, s_ref, s, *hint);
+        let r = mm(&mm(a, &rz(p.heading - p0.heading)), &rx(-p.cant));
+        let t = mv(a, &[dx, dy, 0.0]);
+        Frame { r, t, geo: p }
+    }
+}
+
+impl Alignment for Line {
+    fn point(&self, s: f64) -> TrackPoint {
+        self.point_in(self.geo.segment_index(s), s)
     }
 
     fn planar_offset(&self, s0: f64, s1: f64) -> (f64, f64) {
         // Gauss-Legendre (4 points) of (cos, sin)(heading - heading(s0)); the heading is a
         // piecewise quadratic, so over the <= 15 m spans of a vehicle the error is < 1e-12 m.
-        const XG: [f64; 4] = [-0.861_136_311_594_052_6, -0.339_981_043_584_856_3, 0.339_981_043_584_856_3, 0.861_136_311_594_052_6];
-        const WG: [f64; 4] = [0.347_854_845_137_453_9, 0.652_145_154_862_546_1, 0.652_145_154_862_546_1, 0.347_854_845_137_453_9];
         let h0 = self.heading(s0);
         let (m, r) = (0.5 * (s0 + s1), 0.5 * (s1 - s0));
         let (mut x, mut y) = (0.0, 0.0);
         for k in 0..4 {
-            let (sn, cs) = crate::vehicle::model::sin_cos_small(self.heading(m + r * XG[k]) - h0);
+            let (sn, cs) = sin_cos_small(self.heading(m + r * XG[k]) - h0);
             x += WG[k] * cs;
             y += WG[k] * sn;
         }
@@ -125,6 +187,64 @@ mod tests {
         // Heading after the whole curve: 80 / (2 R) + 240 / R + 80 / (2 R).
         assert!((l.heading(600.0) - 320.0 / 600.0).abs() < 1e-12);
         assert!((l.cant_angle(300.0) - (0.06f64 / 1.5).asin()).abs() < 1e-15);
+    }
+
+    /// The per-step geometry before the hinted evaluation (three segment searches per point,
+    /// five per planar offset), kept verbatim as the reference.
+    fn reference_frame(l: &Line, s_ref: f64, s: f64) -> Frame {
+        let pt = |s: f64| {
+            let g = &l.geo.segments()[l.geo.segment_index(s)];
+            let u = s - g.s0;
+            let inside = u >= 0.0 && u <= g.length;
+            let r = l.geo.cant(s) / l.cant_base;
+            let dcant = if inside { (g.c1 - g.c0) / g.length / l.cant_base / (1.0 - r * r).sqrt() } else { 0.0 };
+            TrackPoint { heading: l.geo.heading(s), curvature: l.geo.curvature(s), dcurvature: if inside { (g.k1 - g.k0) / g.length } else { 0.0 }, cant: r.asin(), dcant }
+        };
+        let (p0, p) = (pt(s_ref), pt(s));
+        let h0 = l.heading(s_ref);
+        let (m, r) = (0.5 * (s_ref + s), 0.5 * (s - s_ref));
+        let (mut x, mut y) = (0.0, 0.0);
+        for k in 0..4 {
+            let (sn, cs) = sin_cos_small(l.heading(m + r * XG[k]) - h0);
+            x += WG[k] * cs;
+            y += WG[k] * sn;
+        }
+        let a = rx(p0.cant);
+        Frame { r: mm(&mm(&a, &rz(p.heading - p0.heading)), &rx(-p.cant)), t: mv(&a, &[x * r, y * r, 0.0]), geo: p }
+    }
+
+    fn bits(f: &Frame) -> Vec<u64> {
+        let g = f.geo;
+        f.r.iter().flatten().chain(&f.t).chain(&[g.heading, g.curvature, g.dcurvature, g.cant, g.dcant]).map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn hinted_frames_are_bitwise_the_trait_frames() {
+        // The bodies of the Bo-Bo locomotive, driven along the whole line and beyond its ends
+        // (held curvature), with hints carried from step to step and with stale hints.
+        let l = curve_line();
+        let offsets = [6.6, 6.15, 5.2, 4.25, 4.2, 3.8, -3.8, -4.2, -4.25, -5.2, -6.15, -6.6, 13.0, -13.0];
+        let mut hints = vec![0usize; offsets.len() + 1];
+        let mut n = 0;
+        let mut s = -20.0;
+        while s < l.length + 20.0 {
+            let p0 = l.point_near(s, &mut hints[0]);
+            assert_eq!(bits(&Frame { r: [[0.0; 3]; 3], t: [0.0; 3], geo: p0 }), bits(&Frame { r: [[0.0; 3]; 3], t: [0.0; 3], geo: l.point(s) }));
+            let a = rx(p0.cant);
+            for (k, off) in offsets.iter().enumerate() {
+                let want = bits(&reference_frame(&l, s, s + off));
+                assert_eq!(bits(&l.frame_near(s, &p0, &a, s + off, &mut hints[k + 1])), want, "s = {s}, offset {off}");
+                for stale in [0, 4, 99] {
+                    let mut h = stale;
+                    assert_eq!(bits(&l.frame_near(s, &p0, &a, s + off, &mut h)), want, "s = {s}, offset {off}, hint {stale}");
+                }
+                n += 1;
+            }
+            // ~0.19 mm steps near the segment joints, coarse steps elsewhere
+            let near = l.segment_bounds().iter().any(|&(a, _)| offsets.iter().any(|o| (s + o - a).abs() < 0.05));
+            s += if near { 1.9e-4 } else { 0.0731 };
+        }
+        assert!(n > 100_000, "{n}");
     }
 
     #[test]

@@ -8,7 +8,6 @@ use super::wheelrail::{ContactModel, RailMotion, WheelForces, WheelRail, Wheelse
 use super::wheelrail_profile::ProfileWheelRail;
 use crate::error::{Error, Result};
 use crate::rubber::ForceElement;
-use crate::vehicle::model::frame_at_with;
 use crate::line::Irregularity;
 use crate::track::{Track, TrackKind, TrackModel, WheelLoad};
 use crate::vehicle::{BodyKind, BodyState, Frame, Law, Mode, Model, VehicleSpec, GRAVITY};
@@ -82,6 +81,9 @@ pub struct Sim {
     a_prev: Vec<f64>,
     st: Vec<BodyState>,
     frames: Vec<Frame>,
+    /// Segment index of each body's frame position at the last evaluation (the last slot: the
+    /// reference position), where the next evaluation's segment walk starts.
+    seg_hint: Vec<usize>,
     gen: Vec<[f64; 6]>,
     wheel: Vec<[WheelForces; 2]>,
     step: usize,
@@ -201,6 +203,7 @@ impl Sim {
             a_prev: vec![0.0; n + 1],
             st: vec![BodyState::default(); nb],
             frames: vec![Frame { r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], t: [0.0; 3], geo: Default::default() }; nb],
+            seg_hint: vec![0; nb + 1],
             gen: vec![[0.0; 6]; nb],
             wheel: vec![],
             step: 0,
@@ -250,10 +253,11 @@ impl Sim {
         let n = self.n;
         let s = self.x[n];
         let speed = if mode == Mode::Static { self.case.speed() } else { self.v[n] };
-        let p0 = self.line.point_at(s);
+        let nb = self.model.bodies.len();
+        let p0 = self.line.point_near(s, &mut self.seg_hint[nb]);
         let rx0 = crate::vehicle::model::rx(p0.cant);
         for (i, b) in self.model.bodies.iter().enumerate() {
-            self.frames[i] = if b.pos[0] == 0.0 { Frame { r: IDENT, t: [0.0; 3], geo: p0 } } else { frame_at_with(&self.line, s, &p0, &rx0, s + b.pos[0]) };
+            self.frames[i] = if b.pos[0] == 0.0 { Frame { r: IDENT, t: [0.0; 3], geo: p0 } } else { self.line.frame_near(s, &p0, &rx0, s + b.pos[0], &mut self.seg_hint[i]) };
         }
         self.model.gather(&self.x, &self.v, &mut self.st);
         for g in self.gen.iter_mut() {

@@ -67,7 +67,7 @@ pub fn rx(a: f64) -> M3 {
     [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
 }
 #[inline]
-fn rz(a: f64) -> M3 {
+pub fn rz(a: f64) -> M3 {
     let (s, c) = sin_cos_small(a);
     [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
 }
@@ -461,9 +461,18 @@ impl Model {
     /// Inertial (frame) and gravity terms of every body, added to `gen`. `vdot` is the reference
     /// acceleration along the track (m/s^2).
     pub fn frame_forces(&self, frames: &[Frame], st: &[BodyState], v: f64, vdot: f64, gen: &mut [[f64; 6]]) {
+        // Bodies on a tangent or in a circle share one cant: one sin_cos per distinct value.
+        let mut last: Option<(u64, f64, f64)> = None;
         for (i, b) in self.bodies.iter().enumerate() {
             let g = &frames[i].geo;
-            let (sc, cc) = g.cant.sin_cos();
+            let (sc, cc) = match last {
+                Some((bits, sn, cs)) if bits == g.cant.to_bits() => (sn, cs),
+                _ => {
+                    let (sn, cs) = g.cant.sin_cos();
+                    last = Some((g.cant.to_bits(), sn, cs));
+                    (sn, cs)
+                }
+            };
             let ac = v * v * g.curvature;
             let f = [
                 -b.mass * vdot,
