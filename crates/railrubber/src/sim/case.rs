@@ -28,8 +28,14 @@ pub struct Case {
     /// false: speed held constant.
     #[serde(default = "yes")]
     pub coasting: bool,
-    /// Time step (s), default 1e-5 (the paper's).
-    #[serde(default = "default_dt")]
+    /// Time step: seconds (default 1e-5, the paper's), or "auto" (rigid track only): the largest
+    /// step <= AUTO_DT_FRACTION x the solver's stability estimate that fits a whole number of
+    /// times into the output interval (docs/formats.md, docs/theory/vehicle.md).
+    #[serde(rename = "dt", default = "default_dt_spec")]
+    pub dt_spec: StepSpec,
+    /// The step in use (s): `dt` when given in seconds; for "auto" a placeholder (1e-5) until
+    /// the solver has chosen the step (it then sets this field).
+    #[serde(skip_deserializing, default = "default_dt")]
     pub dt: f64,
     /// Simulated time (s), > 0.
     pub duration: f64,
@@ -71,6 +77,31 @@ fn yes() -> bool {
 }
 fn default_dt() -> f64 {
     1e-5
+}
+fn default_dt_spec() -> StepSpec {
+    StepSpec::Seconds(default_dt())
+}
+
+/// The `dt` key: a number of seconds or a word (only "auto" is accepted).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum StepSpec {
+    Seconds(f64),
+    Word(String),
+}
+
+/// "auto" steps at this fraction of the stability estimate (which carries its own 0.7 factor on
+/// the diagonal limit): margin for the speed falling while coasting (the creep damping limit
+/// scales with 1 / v) and the off-diagonal coupling the diagonal estimate leaves out.
+pub const AUTO_DT_FRACTION: f64 = 0.85;
+
+/// The automatic step for a stability estimate `stable_dt` (s) and the output rate (Hz): the
+/// largest interval / n <= AUTO_DT_FRACTION stable_dt (and <= 1e-3 s, the range of `dt`).
+pub fn auto_dt(stable_dt: f64, output_rate: f64) -> f64 {
+    let interval = 1.0 / output_rate;
+    let cap = (AUTO_DT_FRACTION * stable_dt).min(1e-3);
+    let n = (interval / cap).ceil().max(1.0);
+    interval / n
 }
 fn default_rate() -> f64 {
     500.0
@@ -208,13 +239,29 @@ pub fn one_line(text: &str, e: &toml::de::Error) -> String {
 
 impl Case {
     pub fn from_toml(text: &str) -> Result<Case> {
-        let c: Case = toml::from_str(text).map_err(|e| Error::parse("case file", one_line(text, &e)))?;
+        let mut c: Case = toml::from_str(text).map_err(|e| Error::parse("case file", one_line(text, &e)))?;
+        if let StepSpec::Seconds(dt) = c.dt_spec {
+            c.dt = dt;
+        }
         c.validate()?;
         Ok(c)
     }
 
+    /// `dt = "auto"`: the solver chooses the step from its stability estimate.
+    pub fn dt_auto(&self) -> bool {
+        matches!(self.dt_spec, StepSpec::Word(_))
+    }
+
     pub fn validate(&self) -> Result<()> {
         check::closed("speed_kmh", self.speed_kmh, 5.0, 400.0)?;
+        if let StepSpec::Word(w) = &self.dt_spec {
+            if w != "auto" {
+                return Err(Error::param("dt", w, "a step in seconds or \"auto\""));
+            }
+            if self.track.model != TrackKind::Rigid {
+                return Err(Error::param("dt", w, "\"auto\" is for the rigid track (vehicle only); the flexible track needs a step in seconds within its own limit"));
+            }
+        }
         check::closed("dt", self.dt, 1e-7, 1e-3)?;
         check::positive("duration", self.duration)?;
         if self.duration / self.dt > 2e9 {
@@ -287,5 +334,25 @@ mod tests {
         assert!(e.contains("contact.friction") && e.contains('2'), "{e}");
         let e = Case::from_toml(&OK.replace("duration = 1.0", "duration = 1.0\ndt = 0.01")).unwrap_err().to_string();
         assert!(e.contains("dt") && e.contains("0.01"), "{e}");
+        let e = Case::from_toml(&OK.replace("duration = 1.0", "duration = 1.0\ndt = 'fast'")).unwrap_err().to_string();
+        assert!(e.contains("dt") && e.contains("fast"), "{e}");
+        let e = Case::from_toml(&format!("{}[track]\nmodel = 'flexible'\n", OK.replace("duration = 1.0", "duration = 1.0\ndt = 'auto'"))).unwrap_err().to_string();
+        assert!(e.contains("dt") && e.contains("auto") && e.contains("rigid"), "{e}");
+    }
+
+    #[test]
+    fn auto_step_divides_the_output_interval_below_the_fraction_of_the_estimate() {
+        let c = Case::from_toml(&OK.replace("duration = 1.0", "duration = 1.0\ndt = 'auto'")).unwrap();
+        assert!(c.dt_auto());
+        // 500 Hz output, estimate 1.222e-4 s: 0.85 x = 1.039e-4, 2 ms / 20 = 1e-4.
+        assert!((auto_dt(1.222e-4, 500.0) - 1e-4).abs() < 1e-18);
+        for (est, rate) in [(1.222e-4, 500.0), (3e-5, 500.0), (1e-2, 2000.0), (5e-4, 7.0), (1e-6, 100.0)] {
+            let dt = auto_dt(est, rate);
+            let n = 1.0 / (rate * dt);
+            assert!(dt <= AUTO_DT_FRACTION * est * (1.0 + 1e-12) && dt <= 1e-3 && (n - n.round()).abs() < 1e-9, "{est} {rate} {dt}");
+            // the next larger whole divisor would exceed the cap
+            let bigger = 1.0 / (rate * (n.round() - 1.0));
+            assert!(n.round() == 1.0 || bigger > (AUTO_DT_FRACTION * est).min(1e-3), "{est} {rate} {dt}");
+        }
     }
 }

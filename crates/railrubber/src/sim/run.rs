@@ -217,6 +217,21 @@ impl Sim {
             case,
         };
         sim.wheel = vec![[WheelForces::default(); 2]; sim.wheelsets.len()];
+        if sim.case.dt_auto() {
+            // The rubber stiffness bounds fall as dt grows (the fractional term's instantaneous
+            // gain): the estimate with the placeholder step is a lower bound of the final one.
+            let (est, _) = sim.stability_estimate();
+            let dt = super::case::auto_dt(est, sim.case.output_rate);
+            sim.case.dt = dt;
+            sim.model = Model::new(&spec, &rubber, dt)?;
+            sim.steps_total = (sim.case.duration / dt).round() as usize;
+            sim.every = ((1.0 / (sim.case.output_rate * dt)).round() as usize).max(1);
+            let m = &mut sim.results.meta;
+            m.dt = dt;
+            m.steps_total = sim.steps_total;
+            m.output_every = sim.every;
+            m.notes.push(format!("dt = auto: {dt:.4e} s ({} steps per output sample; <= {} x the stability estimate {est:.4e} s)", sim.every, super::case::AUTO_DT_FRACTION));
+        }
         sim.check_stability()?;
         sim.static_equilibrium()?;
         if let Track::Flexible(_) = sim.track {
@@ -303,9 +318,20 @@ impl Sim {
         self.a[n] = vdot;
     }
 
-    /// Diagonal estimate of the stiffest DOF (element stiffness bounds, Hertz tangent at three
-    /// times the static load, creep damping at the run speed); refuses dt beyond it.
+    /// Refuses dt beyond the stability estimate; records the estimate in the metadata.
     fn check_stability(&mut self) -> Result<()> {
+        let (best, who) = self.stability_estimate();
+        self.results.meta.stable_dt = best;
+        self.results.meta.stable_dt_dof = who.clone();
+        if self.case.dt > best {
+            return Err(Error::Unstable { dt: self.case.dt, limit: best, detail: format!("stiffest DOF {who}; key `dt`") });
+        }
+        Ok(())
+    }
+
+    /// Diagonal estimate of the stiffest DOF (element stiffness bounds, Hertz tangent at three
+    /// times the static load, creep damping at the run speed): (stable dt, limiting DOF).
+    fn stability_estimate(&self) -> (f64, String) {
         let nb = self.model.bodies.len();
         let mut k = vec![[0.0f64; 6]; nb];
         let mut c = vec![[0.0f64; 6]; nb];
@@ -372,12 +398,7 @@ impl Sim {
                 who = format!("{} (w = {:.1} rad/s, c/m = {:.1} 1/s)", self.model.dof_name(i), w, g);
             }
         }
-        self.results.meta.stable_dt = best;
-        self.results.meta.stable_dt_dof = who.clone();
-        if self.case.dt > best {
-            return Err(Error::Unstable { dt: self.case.dt, limit: best, detail: format!("stiffest DOF {who}; key `dt`") });
-        }
-        Ok(())
+        (best, who)
     }
 
     /// Newton iteration (finite-difference Jacobian) on the static forces at the start position,
