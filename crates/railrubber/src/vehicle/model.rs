@@ -188,8 +188,8 @@ pub struct Elem {
     pub law: Law,
     /// Index into the model's body pairs (transform cache), None for track-attached elements.
     pair: Option<usize>,
-    g_prev: V3,
-    started: bool,
+    /// Index into the model's attachments (elements at the same points of the same bodies).
+    att: usize,
     /// Last committed deflection (m) and rubber force split (N).
     pub d: V3,
     pub comp: Components,
@@ -221,6 +221,35 @@ pub struct Model {
     /// Distinct (from, to) body pairs of the elements and their per-step transforms R_ij, T_ij.
     pairs: Vec<(usize, usize)>,
     pair_tf: Vec<(M3, V3)>,
+    /// Distinct attachments: a spring, its damper-free joint twins etc. at the same points share
+    /// one evaluation of the relative motion per step.
+    atts: Vec<Attachment>,
+}
+
+/// The points two bodies (or a body and the track) are joined at, with the per-step relative
+/// motion that every element there uses.
+#[derive(Debug, Clone)]
+struct Attachment {
+    from: usize,
+    to: Option<usize>,
+    /// Line offset of a track-attached element (its `at[0]`).
+    at_x: f64,
+    pair: Option<usize>,
+    r_from: V3,
+    r_to: V3,
+    n_from: V3,
+    n_to: V3,
+    /// Geometric part of the deflection at the last commit, for its rate.
+    g_prev: V3,
+    started: bool,
+    // per evaluation:
+    rij: M3,
+    d: V3,
+    dd: V3,
+    g: V3,
+    /// Arms of the attachment point on `from` / `to`, rotated by the bodies' small angles.
+    arm_from: V3,
+    arm_to: V3,
 }
 
 fn rubber_element(name: &str, preset: &str, choice: &RubberChoice, dt: f64) -> Result<Element> {
@@ -307,8 +336,7 @@ impl Model {
                 n_to: [e.at[0] - ct[0], e.at[1], e.at[2]],
                 law,
                 pair: None,
-                g_prev: [0.0; 3],
-                started: false,
+                att: 0,
                 d: [0.0; 3],
                 comp: Components::default(),
             });
@@ -325,7 +353,23 @@ impl Model {
             }
         }
         let pair_tf = vec![([[0.0; 3]; 3], [0.0; 3]); pairs.len()];
-        Ok(Model { name: spec.name.clone(), ndof: mass.len(), mass, dof_owner, bodies, elems, total_mass, pairs, pair_tf })
+        let mut atts: Vec<Attachment> = vec![];
+        let key = |v: &V3| v.map(f64::to_bits);
+        for e in elems.iter_mut() {
+            let at_x = if e.to.is_none() { e.at[0] } else { 0.0 };
+            let same = |a: &Attachment| {
+                a.from == e.from && a.to == e.to && a.at_x.to_bits() == at_x.to_bits() && key(&a.r_from) == key(&e.r_from) && key(&a.r_to) == key(&e.r_to) && key(&a.n_from) == key(&e.n_from) && key(&a.n_to) == key(&e.n_to)
+            };
+            e.att = match atts.iter().position(same) {
+                Some(k) => k,
+                None => {
+                    let z = [0.0; 3];
+                    atts.push(Attachment { from: e.from, to: e.to, at_x, pair: e.pair, r_from: e.r_from, r_to: e.r_to, n_from: e.n_from, n_to: e.n_to, g_prev: z, started: false, rij: [z; 3], d: z, dd: z, g: z, arm_from: z, arm_to: z });
+                    atts.len() - 1
+                }
+            };
+        }
+        Ok(Model { name: spec.name.clone(), ndof: mass.len(), mass, dof_owner, bodies, elems, total_mass, pairs, pair_tf, atts })
     }
 
     pub fn body_index(&self, name: &str) -> Option<usize> {
@@ -365,8 +409,10 @@ impl Model {
             if let Law::Rubber { el, .. } = &mut e.law {
                 el.reset();
             }
-            e.started = false;
-            e.g_prev = [0.0; 3];
+        }
+        for a in &mut self.atts {
+            a.started = false;
+            a.g_prev = [0.0; 3];
         }
     }
 
@@ -382,28 +428,43 @@ impl Model {
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
             self.pair_tf[k] = pair_rt(&frames[i], &frames[j]);
         }
-        for e in self.elems.iter_mut() {
-            let (rij, tij) = match e.pair {
+        // Relative motion once per attachment (the same operations per element as before the
+        // sharing: bitwise the same forces, test `shared_attachments_give_bitwise_the_same_forces`).
+        for a in self.atts.iter_mut() {
+            let (rij, tij) = match a.pair {
                 Some(k) => self.pair_tf[k],
-                None => pair_rt(&frames[e.from], &frame_at(al, s, p0, s + e.at[0])),
+                None => pair_rt(&frames[a.from], &frame_at(al, s, p0, s + a.at_x)),
             };
-            let rn = mv(&rij, &e.n_from);
-            let g = [rn[0] + tij[0] - e.n_to[0], rn[1] + tij[1] - e.n_to[1], rn[2] + tij[2] - e.n_to[2]];
-            let si = &st[e.from];
-            let (ui, udi) = point_motion(si, &e.r_from);
-            let (uj, udj) = match e.to {
-                Some(j) => point_motion(&st[j], &e.r_to),
-                None => ([0.0; 3], [0.0; 3]),
+            let rn = mv(&rij, &a.n_from);
+            let g = [rn[0] + tij[0] - a.n_to[0], rn[1] + tij[1] - a.n_to[1], rn[2] + tij[2] - a.n_to[2]];
+            let si = &st[a.from];
+            let (ui, udi, rri) = point_motion_arm(si, &a.r_from);
+            let (uj, udj, rrj) = match a.to {
+                Some(j) => point_motion_arm(&st[j], &a.r_to),
+                None => ([0.0; 3], [0.0; 3], [0.0; 3]),
             };
             let rui = mv(&rij, &ui);
             let rudi = mv(&rij, &udi);
             let d = [g[0] + rui[0] - uj[0], g[1] + rui[1] - uj[1], g[2] + rui[2] - uj[2]];
-            let gdot = if e.started && mode == Mode::Commit {
-                [(g[0] - e.g_prev[0]) / dt, (g[1] - e.g_prev[1]) / dt, (g[2] - e.g_prev[2]) / dt]
+            let gdot = if a.started && mode == Mode::Commit {
+                [(g[0] - a.g_prev[0]) / dt, (g[1] - a.g_prev[1]) / dt, (g[2] - a.g_prev[2]) / dt]
             } else {
                 [0.0; 3]
             };
-            let dd = if mode == Mode::Static { [0.0; 3] } else { [rudi[0] - udj[0] + gdot[0], rudi[1] - udj[1] + gdot[1], rudi[2] - udj[2] + gdot[2]] };
+            a.dd = if mode == Mode::Static { [0.0; 3] } else { [rudi[0] - udj[0] + gdot[0], rudi[1] - udj[1] + gdot[1], rudi[2] - udj[2] + gdot[2]] };
+            a.rij = rij;
+            a.d = d;
+            a.g = g;
+            a.arm_from = [a.r_from[0] + rri[0], a.r_from[1] + rri[1], a.r_from[2] + rri[2]];
+            a.arm_to = [a.r_to[0] + rrj[0], a.r_to[1] + rrj[1], a.r_to[2] + rrj[2]];
+            if mode == Mode::Commit {
+                a.g_prev = g;
+                a.started = true;
+            }
+        }
+        for e in self.elems.iter_mut() {
+            let a = &self.atts[e.att];
+            let (d, dd) = (a.d, a.dd);
             // Force of the element on `to`, in the axes of `to`'s frame.
             let f: V3 = match &mut e.law {
                 Law::Linear { k, c } => [k[0] * d[0] + c[0] * dd[0], k[1] * d[1] + c[1] * dd[1], k[2] * d[2] + c[2] * dd[2]],
@@ -439,15 +500,13 @@ impl Model {
                 }
             };
             if mode == Mode::Commit {
-                e.g_prev = g;
-                e.started = true;
                 e.d = d;
             }
             // On `from`: -R_ij^T f in its frame, at its (rotated) arm.
-            let ffrom = mtv(&rij, &f);
-            apply(&mut gen[e.from], si, &e.r_from, [-ffrom[0], -ffrom[1], -ffrom[2]]);
+            let ffrom = mtv(&a.rij, &f);
+            apply_at(&mut gen[e.from], &a.arm_from, [-ffrom[0], -ffrom[1], -ffrom[2]]);
             if let Some(j) = e.to {
-                apply(&mut gen[j], &st[j], &e.r_to, f);
+                apply_at(&mut gen[j], &a.arm_to, f);
             }
         }
         // Axle boxes and axle-hung motors sit on bearings: no element drives the wheel spin.
@@ -522,6 +581,28 @@ pub fn point_motion(s: &BodyState, r: &V3) -> (V3, V3) {
     ([s.q[0] + a[0], s.q[1] + a[1], s.q[2] + a[2]], [s.u[0] + b[0], s.u[1] + b[1], s.u[2] + b[2]])
 }
 
+/// [`point_motion`] and the rotation part theta x r of the displacement (the arm's change).
+#[inline]
+fn point_motion_arm(s: &BodyState, r: &V3) -> (V3, V3, V3) {
+    let th = [s.q[3], s.q[4], s.q[5]];
+    let om = [s.u[3], s.u[4], s.u[5]];
+    let a = cross(&th, r);
+    let b = cross(&om, r);
+    ([s.q[0] + a[0], s.q[1] + a[1], s.q[2] + a[2]], [s.u[0] + b[0], s.u[1] + b[1], s.u[2] + b[2]], a)
+}
+
+/// [`apply`] with the rotated arm r + theta x r given.
+#[inline]
+fn apply_at(gen: &mut [f64; 6], arm: &V3, f: V3) {
+    let m = cross(arm, &f);
+    gen[0] += f[0];
+    gen[1] += f[1];
+    gen[2] += f[2];
+    gen[3] += m[0];
+    gen[4] += m[1];
+    gen[5] += m[2];
+}
+
 /// Add force f applied at arm r (rotated by the body's small angles) to a body's generalised force.
 #[inline]
 pub fn apply(gen: &mut [f64; 6], s: &BodyState, r: &V3, f: V3) {
@@ -535,4 +616,133 @@ pub fn apply(gen: &mut [f64; 6], s: &BodyState, r: &V3, f: V3) {
     gen[3] += m[0];
     gen[4] += m[1];
     gen[5] += m[2];
+}
+
+#[cfg(test)]
+mod shared_attachment_tests {
+    use super::*;
+    use crate::sim::line::{Line, SegmentSpec};
+    use crate::line::alignment::Hand;
+
+    /// The element loop before attachments were shared (one relative-motion evaluation per
+    /// element, its own geometric rate memory), kept verbatim as the reference.
+    fn reference_element_forces(m: &mut Model, g_prev: &mut [(V3, bool)], al: &dyn Alignment, s: f64, p0: &TrackPoint, frames: &[Frame], st: &[BodyState], dt: f64, mode: Mode, gen: &mut [[f64; 6]]) {
+        let pair_rt = |fi: &Frame, fj: &Frame| {
+            let dt_ = [fi.t[0] - fj.t[0], fi.t[1] - fj.t[1], fi.t[2] - fj.t[2]];
+            (mtm(&fj.r, &fi.r), mtv(&fj.r, &dt_))
+        };
+        for (k, &(i, j)) in m.pairs.iter().enumerate() {
+            m.pair_tf[k] = pair_rt(&frames[i], &frames[j]);
+        }
+        for (e, (gp, started)) in m.elems.iter_mut().zip(g_prev.iter_mut()) {
+            let (rij, tij) = match e.pair {
+                Some(k) => m.pair_tf[k],
+                None => pair_rt(&frames[e.from], &frame_at(al, s, p0, s + e.at[0])),
+            };
+            let rn = mv(&rij, &e.n_from);
+            let g = [rn[0] + tij[0] - e.n_to[0], rn[1] + tij[1] - e.n_to[1], rn[2] + tij[2] - e.n_to[2]];
+            let si = &st[e.from];
+            let (ui, udi) = point_motion(si, &e.r_from);
+            let (uj, udj) = match e.to {
+                Some(j) => point_motion(&st[j], &e.r_to),
+                None => ([0.0; 3], [0.0; 3]),
+            };
+            let rui = mv(&rij, &ui);
+            let rudi = mv(&rij, &udi);
+            let d = [g[0] + rui[0] - uj[0], g[1] + rui[1] - uj[1], g[2] + rui[2] - uj[2]];
+            let gdot = if *started && mode == Mode::Commit { [(g[0] - gp[0]) / dt, (g[1] - gp[1]) / dt, (g[2] - gp[2]) / dt] } else { [0.0; 3] };
+            let dd = if mode == Mode::Static { [0.0; 3] } else { [rudi[0] - udj[0] + gdot[0], rudi[1] - udj[1] + gdot[1], rudi[2] - udj[2] + gdot[2]] };
+            let f: V3 = match &mut e.law {
+                Law::Linear { k, c } => [k[0] * d[0] + c[0] * dd[0], k[1] * d[1] + c[1] * dd[1], k[2] * d[2] + c[2] * dd[2]],
+                Law::Bump { axis, gap, k, c } => {
+                    let x = d[*axis];
+                    let over = x.abs() - *gap;
+                    let mut f = [0.0; 3];
+                    if over > 0.0 {
+                        let fel = *k * over * x.signum();
+                        let fv = *c * dd[*axis];
+                        f[*axis] = if fel * (fel + fv) > 0.0 { fel + fv } else { 0.0 };
+                    }
+                    f
+                }
+                Law::Rubber { axis, el } => {
+                    let x = d[*axis];
+                    let comp = match mode {
+                        Mode::Commit => el.step(x, dd[*axis]),
+                        Mode::Trial => el.trial(x, dd[*axis]),
+                        Mode::Static => match el {
+                            Element::Composite(c) => Components { elastic: c.params.k * x, friction: 0.0, viscous: 0.0 },
+                            Element::KelvinVoigt(k) => Components { elastic: k.k * x, friction: 0.0, viscous: 0.0 },
+                            other => other.trial(x, 0.0),
+                        },
+                    };
+                    if mode == Mode::Commit {
+                        e.comp = comp;
+                    }
+                    let mut f = [0.0; 3];
+                    f[*axis] = comp.total();
+                    f
+                }
+            };
+            if mode == Mode::Commit {
+                *gp = g;
+                *started = true;
+                e.d = d;
+            }
+            let ffrom = mtv(&rij, &f);
+            apply(&mut gen[e.from], si, &e.r_from, [-ffrom[0], -ffrom[1], -ffrom[2]]);
+            if let Some(j) = e.to {
+                apply(&mut gen[j], &st[j], &e.r_to, f);
+            }
+        }
+        for (b, g) in m.bodies.iter().zip(gen.iter_mut()) {
+            if b.kind == BodyKind::Wheelset {
+                g[4] = 0.0;
+            }
+        }
+    }
+
+    #[test]
+    fn shared_attachments_give_bitwise_the_same_forces() {
+        // The locomotive (64 elements at 48 attachments, 16 SOE joints) in the entry transition
+        // of an R600 curve, moving 0.19 mm per 1e-5 s step with a pseudo-random wobble of every
+        // DOF; static, trial and committed evaluations, forces and element records compared.
+        let spec = VehicleSpec::preset("bobo-locomotive").unwrap();
+        let dt = 1e-5;
+        let mut a = Model::new(&spec, &RubberChoice::default(), dt).unwrap();
+        assert!(a.atts.len() < a.elems.len(), "{} attachments", a.atts.len());
+        let mut b = a.clone();
+        let segs = [SegmentSpec::tangent(100.0), SegmentSpec::transition(80.0), SegmentSpec::curve(240.0, 600.0, 0.06, Hand::Left), SegmentSpec::transition(80.0), SegmentSpec::tangent(100.0)];
+        let line = Line::new(&segs, 1.5).unwrap();
+        let mut g_prev = vec![([0.0; 3], false); b.elems.len()];
+        let nb = a.bodies.len();
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut x = vec![0.0; a.ndof];
+        let mut v = vec![0.0; a.ndof];
+        let mut st = vec![BodyState::default(); nb];
+        for step in 0..400 {
+            let s = 95.0 + 1.9e-4 * step as f64;
+            let p0 = line.point(s);
+            let frames: Vec<Frame> = a.bodies.iter().map(|bd| frame_at(&line, s, &p0, s + bd.pos[0])).collect();
+            for i in 0..a.ndof {
+                x[i] = 0.9 * x[i] + 1e-4 * rnd();
+                v[i] = 0.9 * v[i] + 1e-2 * rnd();
+            }
+            a.gather(&x, &v, &mut st);
+            let mode = [Mode::Commit, Mode::Trial, Mode::Commit, Mode::Static][step % 4];
+            let (mut ga, mut gb) = (vec![[0.0; 6]; nb], vec![[0.0; 6]; nb]);
+            a.element_forces(&line, s, &p0, &frames, &st, dt, mode, &mut ga);
+            reference_element_forces(&mut b, &mut g_prev, &line, s, &p0, &frames, &st, dt, mode, &mut gb);
+            let bits = |g: &[[f64; 6]]| g.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&ga), bits(&gb), "step {step}");
+            for (ea, eb) in a.elems.iter().zip(&b.elems) {
+                assert_eq!(ea.d.map(f64::to_bits), eb.d.map(f64::to_bits), "{}", ea.name);
+                assert_eq!(ea.comp, eb.comp, "{}", ea.name);
+            }
+        }
+    }
 }
