@@ -9,8 +9,25 @@ fn main() {
     println!("static: {} it, residual {:.3e}, stable dt {:.3e} ({})", sim.results().meta.static_iterations, sim.results().meta.static_residual, sim.results().meta.stable_dt, sim.results().meta.stable_dt_dof);
     println!("static loads {:?}", sim.results().meta.static_loads);
     let t1 = std::time::Instant::now();
-    while !sim.advance(100_000) {}
+    // Per-chunk wall times: on a shared machine the fastest chunks show the undisturbed cost.
+    let chunk: usize = std::env::var("CHUNK").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
+    let mut per_step = vec![];
+    loop {
+        let (c0, n0) = (std::time::Instant::now(), sim.steps_done());
+        let done = sim.advance(chunk);
+        let n = sim.steps_done() - n0;
+        if n == chunk {
+            per_step.push(c0.elapsed().as_secs_f64() / n as f64);
+        }
+        if done {
+            break;
+        }
+    }
     let wall = t1.elapsed().as_secs_f64();
+    if !per_step.is_empty() {
+        per_step.sort_by(f64::total_cmp);
+        println!("per step over {} chunks of {chunk}: min {:.3} us, median {:.3} us", per_step.len(), per_step[0] * 1e6, per_step[per_step.len() / 2] * 1e6);
+    }
     let r = sim.into_results();
     println!("stop: {:?}", r.stop);
     let sim_t = r.meta.steps_done as f64 * r.meta.dt;

@@ -219,12 +219,17 @@ impl Alignment {
         self.heading_in(self.segment_index(s), s)
     }
 
+    // Where the end values are equal (tangents, circles) the slope terms below are (+0) x u with
+    // u >= 0 after the clamp, i.e. +0 or NaN, which the division by the (positive) length leaves
+    // as they are: it is skipped there, with bitwise the same result.
+
     /// [`Self::curvature`] with the segment index `i` of s already known.
     #[inline]
     pub fn curvature_in(&self, i: usize, s: f64) -> f64 {
         let g = &self.segments[i];
         let u = (s - g.s0).clamp(0.0, g.length);
-        g.k0 + (g.k1 - g.k0) * u / g.length
+        let du = (g.k1 - g.k0) * u;
+        g.k0 + if g.k1 == g.k0 { du } else { du / g.length }
     }
 
     /// [`Self::cant`] with the segment index `i` of s already known.
@@ -232,7 +237,8 @@ impl Alignment {
     pub fn cant_in(&self, i: usize, s: f64) -> f64 {
         let g = &self.segments[i];
         let u = (s - g.s0).clamp(0.0, g.length);
-        g.c0 + (g.c1 - g.c0) * u / g.length
+        let du = (g.c1 - g.c0) * u;
+        g.c0 + if g.c1 == g.c0 { du } else { du / g.length }
     }
 
     /// [`Self::heading`] with the segment index `i` of s already known.
@@ -241,7 +247,8 @@ impl Alignment {
         let g = &self.segments[i];
         let u = s - g.s0;
         let uc = u.clamp(0.0, g.length);
-        let h = g.heading0 + g.k0 * uc + 0.5 * (g.k1 - g.k0) * uc * uc / g.length;
+        let q = 0.5 * (g.k1 - g.k0) * uc * uc;
+        let h = g.heading0 + g.k0 * uc + if g.k1 == g.k0 { q } else { q / g.length };
         h + (u - uc) * if u < 0.0 { g.k0 } else { g.k1 }
     }
 

@@ -93,7 +93,8 @@ impl Line {
         TrackPoint {
             heading: self.geo.heading_in(i, s),
             curvature: self.geo.curvature_in(i, s),
-            dcurvature: if inside { (g.k1 - g.k0) / g.length } else { 0.0 },
+            // +0 / length = +0 where the curvature is constant
+            dcurvature: if !inside { 0.0 } else if g.k1 == g.k0 { g.k1 - g.k0 } else { (g.k1 - g.k0) / g.length },
             // asin(+-0) = +-0: the tangents skip the call.
             cant: if r == 0.0 { r } else { r.asin() },
             dcant,
@@ -189,23 +190,44 @@ mod tests {
         assert!((l.cant_angle(300.0) - (0.06f64 / 1.5).asin()).abs() < 1e-15);
     }
 
-    /// The per-step geometry before the hinted evaluation (three segment searches per point,
-    /// five per planar offset), kept verbatim as the reference.
+    /// The per-step geometry before the hinted evaluation (binary search per quantity, five
+    /// searches per planar offset, every division done), kept verbatim as the reference.
     fn reference_frame(l: &Line, s_ref: f64, s: f64) -> Frame {
+        let seg = |s: f64| {
+            let segs = l.geo.segments();
+            &segs[segs.partition_point(|g| g.s0 <= s).saturating_sub(1)]
+        };
+        let heading = |s: f64| {
+            let g = seg(s);
+            let u = s - g.s0;
+            let uc = u.clamp(0.0, g.length);
+            let h = g.heading0 + g.k0 * uc + 0.5 * (g.k1 - g.k0) * uc * uc / g.length;
+            h + (u - uc) * if u < 0.0 { g.k0 } else { g.k1 }
+        };
+        let curvature = |s: f64| {
+            let g = seg(s);
+            let u = (s - g.s0).clamp(0.0, g.length);
+            g.k0 + (g.k1 - g.k0) * u / g.length
+        };
+        let cant = |s: f64| {
+            let g = seg(s);
+            let u = (s - g.s0).clamp(0.0, g.length);
+            g.c0 + (g.c1 - g.c0) * u / g.length
+        };
         let pt = |s: f64| {
-            let g = &l.geo.segments()[l.geo.segment_index(s)];
+            let g = seg(s);
             let u = s - g.s0;
             let inside = u >= 0.0 && u <= g.length;
-            let r = l.geo.cant(s) / l.cant_base;
+            let r = cant(s) / l.cant_base;
             let dcant = if inside { (g.c1 - g.c0) / g.length / l.cant_base / (1.0 - r * r).sqrt() } else { 0.0 };
-            TrackPoint { heading: l.geo.heading(s), curvature: l.geo.curvature(s), dcurvature: if inside { (g.k1 - g.k0) / g.length } else { 0.0 }, cant: r.asin(), dcant }
+            TrackPoint { heading: heading(s), curvature: curvature(s), dcurvature: if inside { (g.k1 - g.k0) / g.length } else { 0.0 }, cant: r.asin(), dcant }
         };
         let (p0, p) = (pt(s_ref), pt(s));
-        let h0 = l.heading(s_ref);
+        let h0 = heading(s_ref);
         let (m, r) = (0.5 * (s_ref + s), 0.5 * (s - s_ref));
         let (mut x, mut y) = (0.0, 0.0);
         for k in 0..4 {
-            let (sn, cs) = sin_cos_small(l.heading(m + r * XG[k]) - h0);
+            let (sn, cs) = sin_cos_small(heading(m + r * XG[k]) - h0);
             x += WG[k] * cs;
             y += WG[k] * sn;
         }
@@ -222,7 +244,11 @@ mod tests {
     fn hinted_frames_are_bitwise_the_trait_frames() {
         // The bodies of the Bo-Bo locomotive, driven along the whole line and beyond its ends
         // (held curvature), with hints carried from step to step and with stale hints.
-        let l = curve_line();
+        let right: Vec<SegmentSpec> = curve_line().geo.segments().iter().map(|g| match g.kind {
+            SegmentKind::Curve => SegmentSpec { kind: g.kind, length: g.length, radius: 600.0, cant: 0.06, hand: Hand::Right, start: None },
+            k => SegmentSpec { kind: k, length: g.length, radius: 0.0, cant: 0.0, hand: Hand::Left, start: None },
+        }).collect();
+        for l in [curve_line(), Line::new(&right, 1.5).unwrap()] {
         let offsets = [6.6, 6.15, 5.2, 4.25, 4.2, 3.8, -3.8, -4.2, -4.25, -5.2, -6.15, -6.6, 13.0, -13.0];
         let mut hints = vec![0usize; offsets.len() + 1];
         let mut n = 0;
@@ -245,6 +271,7 @@ mod tests {
             s += if near { 1.9e-4 } else { 0.0731 };
         }
         assert!(n > 100_000, "{n}");
+        }
     }
 
     #[test]

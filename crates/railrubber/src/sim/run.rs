@@ -84,6 +84,8 @@ pub struct Sim {
     /// Segment index of each body's frame position at the last evaluation (the last slot: the
     /// reference position), where the next evaluation's segment walk starts.
     seg_hint: Vec<usize>,
+    /// Per DOF the bound of |x| that `check` enforces (infinite for the free wheelset spin).
+    dof_bound: Vec<f64>,
     gen: Vec<[f64; 6]>,
     wheel: Vec<[WheelForces; 2]>,
     step: usize,
@@ -204,6 +206,7 @@ impl Sim {
             st: vec![BodyState::default(); nb],
             frames: vec![Frame { r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], t: [0.0; 3], geo: Default::default() }; nb],
             seg_hint: vec![0; nb + 1],
+            dof_bound: vec![],
             gen: vec![[0.0; 6]; nb],
             wheel: vec![],
             step: 0,
@@ -233,6 +236,19 @@ impl Sim {
             m.notes.push(format!("dt = auto: {dt:.4e} s ({} steps per output sample; <= {} x the stability estimate {est:.4e} s)", sim.every, super::case::AUTO_DT_FRACTION));
         }
         sim.check_stability()?;
+        sim.dof_bound = (0..sim.n)
+            .map(|i| {
+                let (b, d) = sim.model.dof_owner[i];
+                let lim = &sim.case.limits;
+                if d == 4 && sim.model.bodies[b].kind == BodyKind::Wheelset {
+                    f64::INFINITY
+                } else if d < 3 {
+                    lim.displacement
+                } else {
+                    lim.rotation
+                }
+            })
+            .collect();
         sim.static_equilibrium()?;
         if let Track::Flexible(_) = sim.track {
             // Vehicle on rigid rails, then the track under those loads, then the vehicle on the
@@ -626,7 +642,12 @@ impl Sim {
         }
         let lim = &self.case.limits;
         let div = |detail: String| Some(Error::Diverged { time: t, detail });
-        for i in 0..self.n {
+        // Branch-free pass first; the loop below finds and names the offending DOF.
+        let mut ok = true;
+        for (((x, v), a), b) in self.x[..self.n].iter().zip(&self.v[..self.n]).zip(&self.a[..self.n]).zip(&self.dof_bound) {
+            ok &= x.is_finite() & v.is_finite() & a.is_finite() & (x.abs() <= *b);
+        }
+        for i in 0..if ok { 0 } else { self.n } {
             if !(self.x[i].is_finite() && self.v[i].is_finite() && self.a[i].is_finite()) {
                 return div(format!("{} is not finite (numerical divergence)", self.model.dof_name(i)));
             }
