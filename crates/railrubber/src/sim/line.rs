@@ -132,12 +132,21 @@ impl Line {
 
     /// [`crate::vehicle::model::frame_at_with`] (frame at s relative to the reference frame at
     /// s_ref, `a` = Rx(cant(s_ref))) without repeated segment searches; `hint` as in
-    /// [`Self::point_near`].
+    /// [`Self::point_near`]. `cant_rx` keeps the last Rx(-cant) by the bits of the cant: bodies on a tangent or in a
+    /// circle share it.
     #[inline]
-    pub fn frame_near(&self, s_ref: f64, p0: &TrackPoint, a: &M3, s: f64, hint: &mut usize) -> Frame {
+    pub fn frame_near(&self, s_ref: f64, p0: &TrackPoint, a: &M3, s: f64, hint: &mut usize, cant_rx: &mut Option<(u64, M3)>) -> Frame {
         let p = self.point_near(s, hint);
         let (dx, dy) = self.planar_offset_near(p0.heading, s_ref, s, *hint);
-        let r = mm(&mm(a, &rz(p.heading - p0.heading)), &rx(-p.cant));
+        let rxc = match *cant_rx {
+            Some((bits, m)) if bits == p.cant.to_bits() => m,
+            _ => {
+                let m = rx(-p.cant);
+                *cant_rx = Some((p.cant.to_bits(), m));
+                m
+            }
+        };
+        let r = mm(&mm(a, &rz(p.heading - p0.heading)), &rxc);
         let t = mv(a, &[dx, dy, 0.0]);
         Frame { r, t, geo: p }
     }
@@ -193,6 +202,22 @@ mod tests {
     /// The per-step geometry before the hinted evaluation (binary search per quantity, five
     /// searches per planar offset, every division done), kept verbatim as the reference.
     fn reference_frame(l: &Line, s_ref: f64, s: f64) -> Frame {
+        let sin_cos_small = |a: f64| {
+            if a.abs() < 0.05 {
+                let a2 = a * a;
+                (a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0))), 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0))))
+            } else {
+                a.sin_cos()
+            }
+        };
+        let rx = |a: f64| {
+            let (s, c) = sin_cos_small(a);
+            [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
+        };
+        let rz = |a: f64| {
+            let (s, c) = sin_cos_small(a);
+            [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+        };
         let seg = |s: f64| {
             let segs = l.geo.segments();
             &segs[segs.partition_point(|g| g.s0 <= s).saturating_sub(1)]
@@ -257,12 +282,13 @@ mod tests {
             let p0 = l.point_near(s, &mut hints[0]);
             assert_eq!(bits(&Frame { r: [[0.0; 3]; 3], t: [0.0; 3], geo: p0 }), bits(&Frame { r: [[0.0; 3]; 3], t: [0.0; 3], geo: l.point(s) }));
             let a = rx(p0.cant);
+            let mut memo = None;
             for (k, off) in offsets.iter().enumerate() {
                 let want = bits(&reference_frame(&l, s, s + off));
-                assert_eq!(bits(&l.frame_near(s, &p0, &a, s + off, &mut hints[k + 1])), want, "s = {s}, offset {off}");
+                assert_eq!(bits(&l.frame_near(s, &p0, &a, s + off, &mut hints[k + 1], &mut memo)), want, "s = {s}, offset {off}");
                 for stale in [0, 4, 99] {
                     let mut h = stale;
-                    assert_eq!(bits(&l.frame_near(s, &p0, &a, s + off, &mut h)), want, "s = {s}, offset {off}, hint {stale}");
+                    assert_eq!(bits(&l.frame_near(s, &p0, &a, s + off, &mut h, &mut None)), want, "s = {s}, offset {off}, hint {stale}");
                 }
                 n += 1;
             }

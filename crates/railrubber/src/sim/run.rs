@@ -287,8 +287,9 @@ impl Sim {
         let nb = self.model.bodies.len();
         let p0 = self.line.point_near(s, &mut self.seg_hint[nb]);
         let rx0 = crate::vehicle::model::rx(p0.cant);
+        let mut cant_rx = None;
         for (i, b) in self.model.bodies.iter().enumerate() {
-            self.frames[i] = if b.pos[0] == 0.0 { Frame { r: IDENT, t: [0.0; 3], geo: p0 } } else { self.line.frame_near(s, &p0, &rx0, s + b.pos[0], &mut self.seg_hint[i]) };
+            self.frames[i] = if b.pos[0] == 0.0 { Frame { r: IDENT, t: [0.0; 3], geo: p0 } } else { self.line.frame_near(s, &p0, &rx0, s + b.pos[0], &mut self.seg_hint[i], &mut cant_rx) };
         }
         self.model.gather(&self.x, &self.v, &mut self.st);
         for g in self.gen.iter_mut() {

@@ -51,6 +51,11 @@ pub struct Frame {
 /// small heading differences inside a vehicle need, at a fraction of the cost.
 #[inline]
 pub fn sin_cos_small(a: f64) -> (f64, f64) {
+    if a == 0.0 {
+        // What the series gives for +-0 (a2 = +0 makes every bracket exactly 1), without its
+        // seven dependent divisions: tangents and equal headings are common.
+        return (a, 1.0);
+    }
     if a.abs() < 0.05 {
         let a2 = a * a;
         let s = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0)));
@@ -616,6 +621,20 @@ pub fn apply(gen: &mut [f64; 6], s: &BodyState, r: &V3, f: V3) {
     gen[3] += m[0];
     gen[4] += m[1];
     gen[5] += m[2];
+}
+
+#[cfg(test)]
+mod sin_cos_small_tests {
+    #[test]
+    fn zero_shortcut_is_what_the_series_gives() {
+        for a in [0.0f64, -0.0] {
+            let a2 = a * a;
+            let s = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0)));
+            let c = 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+            let (s2, c2) = super::sin_cos_small(a);
+            assert_eq!((s.to_bits(), c.to_bits()), (s2.to_bits(), c2.to_bits()));
+        }
+    }
 }
 
 #[cfg(test)]
