@@ -1,45 +1,112 @@
 """Real-time factor of the paper's curve case (examples/liu2024_curve.toml): flexible track and
-vehicle-only rigid track, each run once (no loops: the machine is shared). By default prints
-one JSON line per run for `make bench` (wall seconds per simulated second, so lower is better);
---markdown prints a table row per run. docs/benchmarks/vehicle.md records the numbers.
+vehicle-only rigid track, each run once by default (no loops: the machine is shared). By default
+prints one JSON line per run for `make bench` (wall seconds per simulated second, so lower is
+better); --markdown prints a table row per run. docs/benchmarks/vehicle.md records the numbers.
+Wall and process CPU time both cover the time loop only (not the setup).
 
     .venv/bin/python benches/bench_vehicle_rtf.py [--dt 1e-5] [--duration 4] [--markdown]
+        [--repeat 3] [--runs rigid:1e-5,rigid:auto]
+    .venv/bin/python benches/bench_vehicle_rtf.py --compare [--duration 32]
+        # rigid track at dt = 1e-5 and dt = "auto": circle means of the joint force and its
+        # parts, Y/Q, H and the final speed side by side
 """
 
-import json
-
 import argparse
+import json
 import os
 import re
+import statistics
+import time
 
-from railrubber import sim
+import numpy as np
+
+from railrubber import _core, sim
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 EXAMPLE = os.path.join(HERE, "..", "examples", "liu2024_curve.toml")
 
 
+def case_text(model: str, dt: str, duration: float) -> str:
+    text, _ = sim.read_case(EXAMPLE)
+    dt_value = '"auto"' if dt == "auto" else dt
+    text = re.sub(r"^dt = .*$", f"dt = {dt_value}", text, flags=re.M)
+    text = re.sub(r"^duration = .*$", f"duration = {duration}", text, flags=re.M)
+    return re.sub(r'^model = "flexible".*$', f'model = "{model}"', text, flags=re.M)
+
+
+def timed_run(text: str):
+    """(results dict, wall s, CPU s) of the time loop of one run."""
+    s = _core.Simulation(text, None)
+    w0, c0 = time.perf_counter(), time.process_time()
+    while not s.advance(50_000):
+        pass
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    return s.results(), wall, cpu
+
+
+def circle_summary(raw: dict) -> dict:
+    """Means over the samples with the car body centre in the circular curve."""
+    ch, meta = raw["channels"], raw["meta"]
+    s = np.asarray(ch["s"])
+    (c0, c1) = meta["segments"][2]
+    m = (s >= c0) & (s < c1)
+    j = meta["joint"]
+    out = {f"{j}.{p}": float(np.mean(np.asarray(ch[f"{j}.{p}"])[m])) for p in ("total", "elastic", "friction", "viscous")}
+    for k in ("ws1R.YQ", "ws1L.YQ", "ws1.H", "ws2.H"):
+        out[k] = float(np.mean(np.asarray(ch[k])[m]))
+    out["final speed"] = float(np.asarray(ch["speed"])[-1])
+    out["samples in the circle"] = int(m.sum())
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--dt", type=float, default=1e-5)
-    ap.add_argument("--duration", type=float, default=4.0)
+    ap.add_argument("--dt", default="1e-5", help="step for the default runs (s)")
+    ap.add_argument("--duration", type=float, default=None, help="simulated s (default 4; 32 with --compare)")
     ap.add_argument("--markdown", action="store_true")
+    ap.add_argument("--repeat", type=int, default=1, help="runs of each case; medians are printed")
+    ap.add_argument("--runs", default=None, help="comma list of track:dt, e.g. rigid:1e-5,rigid:auto "
+                    "(default flexible:DT,rigid:DT,rigid:auto)")
+    ap.add_argument("--compare", action="store_true", help="rigid track, dt = 1e-5 against dt = auto")
     a = ap.parse_args()
-    text, _ = sim.read_case(EXAMPLE)
-    text = re.sub(r"^dt = .*$", f"dt = {a.dt}", text, flags=re.M)
-    text = re.sub(r"^duration = .*$", f"duration = {a.duration}", text, flags=re.M)
+    if a.compare:
+        dur = a.duration or 32.0
+        rows = {}
+        for dt in ("1e-5", "auto"):
+            raw, wall, cpu = timed_run(case_text("rigid", dt, dur))
+            rows[dt] = (raw, circle_summary(raw), wall, cpu)
+        print(f"| quantity (circle mean, {dur:g} s run) | dt = 1e-5 s | dt = auto ({rows['auto'][0]['meta']['dt']:.4g} s) | relative difference |")
+        print("|---|---|---|---|")
+        for k, v in rows["1e-5"][1].items():
+            w = rows["auto"][1][k]
+            rel = abs(w - v) / abs(v) if v else float("nan")
+            print(f"| {k} | {v:.6g} | {w:.6g} | {rel:.1e} |")
+        for dt, (raw, _, wall, cpu) in rows.items():
+            t = raw["meta"]["steps_done"] * raw["meta"]["dt"]
+            print(f"| time loop dt = {dt} | wall {wall:.2f} s (RTF {t / wall:.1f}) | CPU {cpu:.2f} s (RTF {t / cpu:.1f}) | |")
+        return
+    dur = a.duration or 4.0
+    runs = a.runs.split(",") if a.runs else [f"flexible:{a.dt}", f"rigid:{a.dt}", "rigid:auto"]
     if a.markdown:
-        print("| track | dt (s) | simulated (s) | wall (s) | real-time factor |")
-        print("|---|---|---|---|---|")
-    for model in ("flexible", "rigid"):
-        t = re.sub(r'^model = "flexible".*$', f'model = "{model}"', text, flags=re.M)
-        r = sim.run_case(t)
+        print("| track | dt (s) | simulated (s) | runs | wall (s), median | CPU (s), median | real-time factor (wall / CPU) |")
+        print("|---|---|---|---|---|---|---|")
+    for spec in runs:
+        model, dt = spec.split(":")
+        walls, cpus = [], []
+        for _ in range(a.repeat):
+            raw, wall, cpu = timed_run(case_text(model, dt, dur))
+            walls.append(wall)
+            cpus.append(cpu)
+        t = raw["meta"]["steps_done"] * raw["meta"]["dt"]
+        wall, cpu = statistics.median(walls), statistics.median(cpus)
+        step = raw["meta"]["dt"]
         if a.markdown:
-            print(f"| {model} | {a.dt:g} | {r.simulated_time:.1f} | {r.wall_time:.1f} | {r.real_time_factor:.2f} |")
+            print(f"| {model} | {dt} ({step:.4g}) | {t:.1f} | {a.repeat} | {wall:.2f} | {cpu:.2f} | {t / wall:.1f} / {t / cpu:.1f} |")
         else:
-            print(json.dumps({"group": "coupled curve case, one run each (wall s per simulated s)",
-                              "name": f"{model} track, dt = {a.dt:g} s, {r.simulated_time:.1f} s simulated",
-                              "median_s": r.wall_time / r.simulated_time,
-                              "note": f"real-time factor {r.real_time_factor:.2f}"}))
+            print(json.dumps({"group": "coupled curve case (wall s per simulated s)",
+                              "name": f"{model} track, dt = {dt} ({step:.4g} s), {t:.1f} s simulated",
+                              "median_s": wall / t,
+                              "note": f"real-time factor {t / wall:.2f} (CPU {t / cpu:.2f})"}))
 
 
 if __name__ == "__main__":
