@@ -152,6 +152,23 @@ impl Line {
     }
 }
 
+impl Line {
+    /// Segment index of s if s and s + a both lie inside one segment of constant curvature and
+    /// cant (a tangent or a circle), where the frame at s + a relative to s depends on a alone.
+    #[inline]
+    pub fn constant_span(&self, j: usize, s: f64, sb: f64) -> bool {
+        let g = &self.geo.segments()[j];
+        let inside = |x: f64| x >= g.s0 && x < g.s0 + g.length;
+        g.k0 == g.k1 && g.c0 == g.c1 && inside(s) && inside(sb)
+    }
+
+    /// Heading at s in segment j (`Alignment::point(s).heading`).
+    #[inline]
+    pub fn heading_in(&self, j: usize, s: f64) -> f64 {
+        self.geo.heading_in(j, s)
+    }
+}
+
 impl Alignment for Line {
     fn point(&self, s: f64) -> TrackPoint {
         self.point_in(self.geo.segment_index(s), s)

@@ -84,6 +84,13 @@ pub struct Sim {
     /// Segment index of each body's frame position at the last evaluation (the last slot: the
     /// reference position), where the next evaluation's segment walk starts.
     seg_hint: Vec<usize>,
+    /// Per body the frame last computed inside a constant segment (tangent or circle) with the
+    /// reference in the same segment, and that segment's index: reused while both stay there.
+    frame_cache: Vec<Option<(usize, Frame)>>,
+    /// Per body: this evaluation kept the last evaluation's frame (r, t).
+    frame_kept: Vec<bool>,
+    /// Reuse frames in constant segments (true); false recomputes every frame every step.
+    pub(crate) reuse_frames: bool,
     /// Per DOF the bound of |x| that `check` enforces (infinite for the free wheelset spin).
     dof_bound: Vec<f64>,
     gen: Vec<[f64; 6]>,
@@ -207,6 +214,9 @@ impl Sim {
             frames: vec![Frame { r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], t: [0.0; 3], geo: Default::default() }; nb],
             seg_hint: vec![0; nb + 1],
             dof_bound: vec![],
+            frame_cache: vec![None; nb],
+            frame_kept: vec![false; nb],
+            reuse_frames: true,
             gen: vec![[0.0; 6]; nb],
             wheel: vec![],
             step: 0,
@@ -288,14 +298,37 @@ impl Sim {
         let p0 = self.line.point_near(s, &mut self.seg_hint[nb]);
         let rx0 = crate::vehicle::model::rx(p0.cant);
         let mut cant_rx = None;
+        let j0 = self.seg_hint[nb];
         for (i, b) in self.model.bodies.iter().enumerate() {
-            self.frames[i] = if b.pos[0] == 0.0 { Frame { r: IDENT, t: [0.0; 3], geo: p0 } } else { self.line.frame_near(s, &p0, &rx0, s + b.pos[0], &mut self.seg_hint[i], &mut cant_rx) };
+            if b.pos[0] == 0.0 {
+                self.frames[i] = Frame { r: IDENT, t: [0.0; 3], geo: p0 };
+                self.frame_kept[i] = true;
+                continue;
+            }
+            let sb = s + b.pos[0];
+            // Within one tangent or circle the relative frame is a function of the offset
+            // alone: computed once there, it differs from a recomputation only by rounding
+            // (< 1e-15; test `reused_frames_match_recomputed_ones`). Curvature and cant are
+            // constant there, so only the absolute heading is refreshed.
+            let constant = self.reuse_frames && self.line.constant_span(j0, s, sb);
+            match &self.frame_cache[i] {
+                Some((j, f)) if constant && *j == j0 => {
+                    self.frames[i] = Frame { r: f.r, t: f.t, geo: crate::vehicle::TrackPoint { heading: self.line.heading_in(j0, sb), ..f.geo } };
+                    self.seg_hint[i] = j0;
+                    self.frame_kept[i] = true;
+                }
+                _ => {
+                    self.frames[i] = self.line.frame_near(s, &p0, &rx0, sb, &mut self.seg_hint[i], &mut cant_rx);
+                    self.frame_cache[i] = if constant { Some((j0, self.frames[i])) } else { None };
+                    self.frame_kept[i] = false;
+                }
+            }
         }
         self.model.gather(&self.x, &self.v, &mut self.st);
         for g in self.gen.iter_mut() {
             *g = [0.0; 6];
         }
-        self.model.element_forces(&self.line, s, &p0, &self.frames, &self.st, self.case.dt, mode, &mut self.gen);
+        self.model.element_forces_reusing(&self.line, s, &p0, &self.frames, &self.frame_kept, &self.st, self.case.dt, mode, &mut self.gen);
         let mut fx_track = 0.0;
         let flexible = matches!(self.track, Track::Flexible(_));
         let with_irr = !self.irr.is_none();
@@ -755,4 +788,70 @@ pub fn run(case: Case, vehicle_text: Option<&str>) -> Result<Results> {
     let mut sim = Sim::new(case, vehicle_text)?;
     while !sim.advance(100_000) {}
     Ok(sim.into_results())
+}
+
+#[cfg(test)]
+mod frame_reuse_tests {
+    use super::*;
+
+    /// Profile contact, SOE joints, rigid track; the vehicle runs from the end of the entry
+    /// transition into the circle, so frames are recomputed, then reused body by body.
+    const CASE: &str = r#"
+speed_kmh = 70.0
+dt = 1e-4
+duration = 2.0
+start = 8.0
+[track]
+model = "rigid"
+[contact]
+model = "profile"
+flange_back = 1.353
+[[line]]
+kind = "tangent"
+length = 20.0
+[[line]]
+kind = "transition"
+length = 10.0
+[[line]]
+kind = "curve"
+length = 100.0
+radius = 600.0
+cant = 0.06
+"#;
+
+    fn sim(reuse: bool) -> Sim {
+        let mut s = Sim::new(Case::from_toml(CASE).unwrap(), None).unwrap();
+        s.reuse_frames = reuse;
+        while !s.advance(100_000) {}
+        assert!(s.results().stop.is_none(), "{:?}", s.results().stop);
+        s
+    }
+
+    #[test]
+    fn reused_frames_match_recomputed_ones() {
+        let a = sim(true);
+        // Every body is in the circle at the end: all frames but the reference's are reused,
+        // and agree with a fresh evaluation to rounding.
+        let s = a.x[a.n];
+        let p0 = a.line.point_at(s);
+        let rx0 = crate::vehicle::model::rx(p0.cant);
+        for (i, b) in a.model.bodies.iter().enumerate().filter(|(_, b)| b.pos[0] != 0.0) {
+            assert!(matches!(a.frame_cache[i], Some((2, _))), "{} not reused", b.name);
+            let f = a.line.frame_near(s, &p0, &rx0, s + b.pos[0], &mut 0, &mut None);
+            let g = &a.frames[i];
+            let dr = f.r.iter().flatten().zip(g.r.iter().flatten()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let dt = f.t.iter().zip(&g.t).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(dr < 1e-15 && dt < 1e-14, "{}: {dr:e} {dt:e}", b.name);
+            assert_eq!(f.geo, g.geo, "{}", b.name);
+        }
+        // The whole run against recomputing every frame: the rounding-level frame differences
+        // stay below 1e-9 of each channel's range (documented tolerance).
+        let b = sim(false);
+        let (ra, rb) = (a.results(), b.results());
+        for (ca, cb) in ra.channels.iter().zip(&rb.channels) {
+            let scale = cb.data.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let d = ca.data.iter().zip(&cb.data).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(d <= 1e-9 * scale, "{}: {d:e} of {scale:e}", ca.name);
+        }
+    }
 }

@@ -229,6 +229,8 @@ pub struct Model {
     /// Distinct attachments: a spring, its damper-free joint twins etc. at the same points share
     /// one evaluation of the relative motion per step.
     atts: Vec<Attachment>,
+    /// `pair_tf` holds the transforms of the last call's frames.
+    pair_valid: bool,
 }
 
 /// The points two bodies (or a body and the track) are joined at, with the per-step relative
@@ -374,7 +376,7 @@ impl Model {
                 }
             };
         }
-        Ok(Model { name: spec.name.clone(), ndof: mass.len(), mass, dof_owner, bodies, elems, total_mass, pairs, pair_tf, atts })
+        Ok(Model { name: spec.name.clone(), ndof: mass.len(), mass, dof_owner, bodies, elems, total_mass, pairs, pair_tf, atts, pair_valid: false })
     }
 
     pub fn body_index(&self, name: &str) -> Option<usize> {
@@ -426,13 +428,23 @@ impl Model {
     /// frame from `al`. `mode`: Commit advances element memories (one call per accepted step),
     /// Static uses only the elastic part of rubber elements and no rates.
     pub fn element_forces(&mut self, al: &dyn Alignment, s: f64, p0: &TrackPoint, frames: &[Frame], st: &[BodyState], dt: f64, mode: Mode, gen: &mut [[f64; 6]]) {
+        self.element_forces_reusing(al, s, p0, frames, &[], st, dt, mode, gen)
+    }
+
+    /// [`Self::element_forces`]; `kept[i]` true: body i's frame (r, t) is the one of the last
+    /// call, so the transforms of pairs of such bodies are kept (the same values).
+    pub fn element_forces_reusing(&mut self, al: &dyn Alignment, s: f64, p0: &TrackPoint, frames: &[Frame], kept: &[bool], st: &[BodyState], dt: f64, mode: Mode, gen: &mut [[f64; 6]]) {
         let pair_rt = |fi: &Frame, fj: &Frame| {
             let dt_ = [fi.t[0] - fj.t[0], fi.t[1] - fj.t[1], fi.t[2] - fj.t[2]];
             (mtm(&fj.r, &fi.r), mtv(&fj.r, &dt_))
         };
+        let same = |i: usize| kept.get(i).copied().unwrap_or(false);
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
-            self.pair_tf[k] = pair_rt(&frames[i], &frames[j]);
+            if !(self.pair_valid && same(i) && same(j)) {
+                self.pair_tf[k] = pair_rt(&frames[i], &frames[j]);
+            }
         }
+        self.pair_valid = true;
         // Relative motion once per attachment (the same operations per element as before the
         // sharing: bitwise the same forces, test `shared_attachments_give_bitwise_the_same_forces`).
         for a in self.atts.iter_mut() {
