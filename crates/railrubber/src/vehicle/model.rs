@@ -229,8 +229,9 @@ pub struct Model {
     /// Distinct attachments: a spring, its damper-free joint twins etc. at the same points share
     /// one evaluation of the relative motion per step.
     atts: Vec<Attachment>,
-    /// `pair_tf` holds the transforms of the last call's frames.
+    /// `pair_tf` holds the transforms of the last call's frames; which were kept in this call.
     pair_valid: bool,
+    pair_kept: Vec<bool>,
 }
 
 /// The points two bodies (or a body and the track) are joined at, with the per-step relative
@@ -376,7 +377,7 @@ impl Model {
                 }
             };
         }
-        Ok(Model { name: spec.name.clone(), ndof: mass.len(), mass, dof_owner, bodies, elems, total_mass, pairs, pair_tf, atts, pair_valid: false })
+        Ok(Model { name: spec.name.clone(), ndof: mass.len(), mass, dof_owner, bodies, elems, total_mass, pair_kept: vec![false; pairs.len()], pairs, pair_tf, atts, pair_valid: false })
     }
 
     pub fn body_index(&self, name: &str) -> Option<usize> {
@@ -440,7 +441,8 @@ impl Model {
         };
         let same = |i: usize| kept.get(i).copied().unwrap_or(false);
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
-            if !(self.pair_valid && same(i) && same(j)) {
+            self.pair_kept[k] = self.pair_valid && same(i) && same(j);
+            if !self.pair_kept[k] {
                 self.pair_tf[k] = pair_rt(&frames[i], &frames[j]);
             }
         }
@@ -452,8 +454,13 @@ impl Model {
                 Some(k) => self.pair_tf[k],
                 None => pair_rt(&frames[a.from], &frame_at(al, s, p0, s + a.at_x)),
             };
-            let rn = mv(&rij, &a.n_from);
-            let g = [rn[0] + tij[0] - a.n_to[0], rn[1] + tij[1] - a.n_to[1], rn[2] + tij[2] - a.n_to[2]];
+            // The geometric part depends on the pair transform only: kept with it.
+            let g = if a.pair.is_some_and(|k| self.pair_kept[k]) {
+                a.g
+            } else {
+                let rn = mv(&rij, &a.n_from);
+                [rn[0] + tij[0] - a.n_to[0], rn[1] + tij[1] - a.n_to[1], rn[2] + tij[2] - a.n_to[2]]
+            };
             let si = &st[a.from];
             let (ui, udi, rri) = point_motion_arm(si, &a.r_from);
             let (uj, udj, rrj) = match a.to {
