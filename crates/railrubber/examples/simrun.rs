@@ -24,6 +24,10 @@ fn main() {
         }
     }
     let wall = t1.elapsed().as_secs_f64();
+    if std::env::var_os("PRINT_CHUNKS").is_some() {
+        let us: Vec<String> = per_step.iter().map(|v| format!("{:.2}", v * 1e6)).collect();
+        println!("per-step us by chunk: {}", us.join(" "));
+    }
     if !per_step.is_empty() {
         per_step.sort_by(f64::total_cmp);
         println!("per step over {} chunks of {chunk}: min {:.3} us, median {:.3} us", per_step.len(), per_step[0] * 1e6, per_step[per_step.len() / 2] * 1e6);
