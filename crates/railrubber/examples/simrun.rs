@@ -9,12 +9,45 @@ fn main() {
     println!("static: {} it, residual {:.3e}, stable dt {:.3e} ({})", sim.results().meta.static_iterations, sim.results().meta.static_residual, sim.results().meta.stable_dt, sim.results().meta.stable_dt_dof);
     println!("static loads {:?}", sim.results().meta.static_loads);
     let t1 = std::time::Instant::now();
-    while !sim.advance(100_000) {}
+    // Per-chunk wall times: on a shared machine the fastest chunks show the undisturbed cost.
+    let chunk: usize = std::env::var("CHUNK").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
+    let mut per_step = vec![];
+    loop {
+        let (c0, n0) = (std::time::Instant::now(), sim.steps_done());
+        let done = sim.advance(chunk);
+        let n = sim.steps_done() - n0;
+        if n == chunk {
+            per_step.push(c0.elapsed().as_secs_f64() / n as f64);
+        }
+        if done {
+            break;
+        }
+    }
     let wall = t1.elapsed().as_secs_f64();
+    if std::env::var_os("PRINT_CHUNKS").is_some() {
+        let us: Vec<String> = per_step.iter().map(|v| format!("{:.2}", v * 1e6)).collect();
+        println!("per-step us by chunk: {}", us.join(" "));
+    }
+    if !per_step.is_empty() {
+        per_step.sort_by(f64::total_cmp);
+        println!("per step over {} chunks of {chunk}: min {:.3} us, median {:.3} us", per_step.len(), per_step[0] * 1e6, per_step[per_step.len() / 2] * 1e6);
+    }
     let r = sim.into_results();
     println!("stop: {:?}", r.stop);
     let sim_t = r.meta.steps_done as f64 * r.meta.dt;
     println!("simulated {sim_t:.3} s in {wall:.2} s: RTF {:.3} (setup {:.2} s)", sim_t / wall, (t1 - t0).as_secs_f64());
+    if let Ok(path) = std::env::var("DUMP_BITS") {
+        // Every channel's samples as bits, to compare two builds for bitwise equality.
+        let mut out = String::new();
+        for c in &r.channels {
+            out.push_str(&c.name);
+            for v in &c.data {
+                out.push_str(&format!(" {:016x}", v.to_bits()));
+            }
+            out.push('\n');
+        }
+        std::fs::write(path, out).unwrap();
+    }
     let names = std::env::args().skip(2).collect::<Vec<_>>();
     let t = r.channel("t").unwrap();
     if let Ok(from) = std::env::var("MEAN_FROM") {
