@@ -519,7 +519,15 @@ impl Sim {
         self.results.meta.static_iterations = it;
         self.results.meta.static_residual = r.amax();
         if !(r.amax() <= 1e-5 * weight) {
-            return Err(Error::Diverged { time: 0.0, detail: format!("static equilibrium did not converge: residual {:.3e} N after {it} iterations", r.amax()) });
+            let p = self.line.point_at(self.case.start);
+            let hint = if p.curvature != 0.0 || p.cant != 0.0 {
+                // Known limitation: without creep only the normal forces carry the unbalanced
+                // lateral load, and the Newton steps land on the flanges' non-smooth contact.
+                format!("; start = {} m is inside a curve or transition (curvature {:.3e} 1/m, cant {:.4} rad): start the case on a tangent", self.case.start, p.curvature, p.cant)
+            } else {
+                String::new()
+            };
+            return Err(Error::Diverged { time: 0.0, detail: format!("static equilibrium did not converge: residual {:.3e} N after {it} iterations{hint}", r.amax()) });
         }
         self.results.meta.static_loads = self.wheel.iter().flat_map(|w| [w[0].q, w[1].q]).collect();
         Ok(())
