@@ -109,7 +109,7 @@ impl Sim {
             return Err(Error::param("joint", &case.joint, format!("no rubber element of that name (e.g. {})", known[..known.len().min(4)].join(", "))));
         }
         let line = Line::new(&case.line, case.cant_base)?;
-        let (xs_min, xs_max) = model
+        let (xs_min, _xs_max) = model
             .bodies
             .iter()
             .filter(|b| b.kind == BodyKind::Wheelset)
@@ -131,7 +131,8 @@ impl Sim {
         } else {
             Irregularity::none()
         };
-        let track = case.track.build(case.integrator, case.start + xs_min, case.start + xs_max, 2 * model.bodies.len())?;
+        let wheel_x: Vec<f64> = model.bodies.iter().filter(|b| b.kind == BodyKind::Wheelset).map(|b| case.start + b.pos[0]).collect();
+        let track = case.track.build_for_wheels(case.integrator, &wheel_x, 2 * model.bodies.len())?;
         if let Track::Flexible(t) = &track {
             t.check_dt(case.dt)?;
         }

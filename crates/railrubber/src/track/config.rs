@@ -5,15 +5,15 @@
 //! model = "flexible"              # or "rigid"
 //! preset = "zhai-ballasted-60kg"  # or a full [track.params] table
 //! [track.window]
-//! spans = 48
-//! modes = 48
+//! groups = "auto"                 # one window per cluster of wheels; "single": one for all
 //! margin = 6.0
-//! shift_spans = 4
+//! # spans, modes, shift_spans, group_gap: optional, see WindowConfig
 //! ```
 
 use super::model::{FlexibleTrack, RailPoint, RigidTrack, TrackModel, WheelLoad};
+use super::multi::{cluster_wheels, MultiWindowTrack, GROUP_SLACK};
 use super::params::{TrackParams, WindowParams};
-use crate::error::{Error, Result};
+use crate::error::{check, Error, Result};
 use crate::integrate::Zhai;
 use serde::Deserialize;
 
@@ -37,9 +37,9 @@ pub struct TrackConfig {
     /// A complete parameter set instead of the preset.
     #[serde(default)]
     pub params: Option<TrackParams>,
-    /// Window and modes. Default 48 bays, 48 modes, margin 6 m, shift 4 bays.
+    /// Windows and modes (`[track.window]`).
     #[serde(default)]
-    pub window: WindowParams,
+    pub window: WindowConfig,
 }
 
 fn d_preset() -> String {
@@ -48,14 +48,123 @@ fn d_preset() -> String {
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { model: TrackKind::Flexible, preset: d_preset(), params: None, window: WindowParams::default() }
+        TrackConfig { model: TrackKind::Flexible, preset: d_preset(), params: None, window: WindowConfig::default() }
     }
 }
 
-/// Either track, behind one interface with static dispatch.
+/// How the wheels share track windows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Grouping {
+    /// One window per cluster of wheels: a new cluster starts where two consecutive wheels are
+    /// more than `group_gap` apart (a bogie vehicle gets one window per bogie).
+    #[default]
+    Auto,
+    /// One window for all wheels.
+    Single,
+}
+
+/// The `[track.window]` table. Each window holds its wheels plus `margin` on both sides plus
+/// one shift.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindowConfig {
+    /// "auto" (one window per cluster of wheels) or "single" (one window for all). Default "auto".
+    #[serde(default)]
+    pub groups: Grouping,
+    /// Least gap between consecutive wheels that starts a new window (m); at least `margin`.
+    /// Default: `margin`.
+    #[serde(default)]
+    pub group_gap: Option<f64>,
+    /// Sleeper bays per window (-). Default: 48 with groups = "single"; with "auto", each
+    /// window's wheel span + 2 margins + one shift (+ 0.05 m at inner ends), rounded up to bays.
+    #[serde(default)]
+    pub spans: Option<usize>,
+    /// Rail modes per direction in each window (-). Default: one per bay of that window.
+    #[serde(default)]
+    pub modes: Option<usize>,
+    /// Least distance from any wheel to a window end before the window moves (m). Default 6.0.
+    #[serde(default = "d_margin")]
+    pub margin: f64,
+    /// Bays a window moves by at a time (-). Default 4 with groups = "single", 1 with "auto"
+    /// (a shift costs little; a short shift keeps the window short).
+    #[serde(default)]
+    pub shift_spans: Option<usize>,
+}
+
+fn d_margin() -> f64 {
+    6.0
+}
+
+impl Default for WindowConfig {
+    fn default() -> Self {
+        WindowConfig { groups: Grouping::default(), group_gap: None, spans: None, modes: None, margin: d_margin(), shift_spans: None }
+    }
+}
+
+impl WindowConfig {
+    /// The single 48-bay window of earlier versions (margin 6 m, shift 4 bays).
+    pub fn single() -> Self {
+        WindowConfig { groups: Grouping::Single, ..Self::default() }
+    }
+
+    pub fn group_gap(&self) -> f64 {
+        self.group_gap.unwrap_or(self.margin)
+    }
+
+    fn shift(&self) -> usize {
+        self.shift_spans.unwrap_or(match self.groups {
+            Grouping::Single => 4,
+            Grouping::Auto => 1,
+        })
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        check::finite("window.margin", self.margin)?;
+        check::non_negative("window.margin", self.margin)?;
+        if let Some(g) = self.group_gap {
+            check::finite("window.group_gap", g)?;
+            if !(g > 0.0 && g >= self.margin) {
+                return Err(Error::param(
+                    "window.group_gap",
+                    g,
+                    format!("must be > 0 and at least window.margin = {} m: closer groups would feel each other's deflection more than the window ends", self.margin),
+                ));
+            }
+        }
+        // the fixed parts, checked on a representative window
+        let spans = self.spans.unwrap_or(48);
+        WindowParams { spans, modes: self.modes.unwrap_or(spans), margin: self.margin, shift_spans: self.shift() }.validate()
+    }
+
+    /// Window parameters for a group whose window must hold `span` m of wheels (bay `d` m).
+    pub fn params_for(&self, span: f64, d: f64) -> WindowParams {
+        let shift = self.shift();
+        let spans = self.spans.unwrap_or_else(|| match self.groups {
+            Grouping::Single => 48,
+            // the 1e-9 keeps an exact fit from rounding up a bay
+            Grouping::Auto => (((span + 2.0 * self.margin) / d + shift as f64 - 1e-9).ceil() as usize).max(shift + 1).max(4),
+        });
+        WindowParams { spans, modes: self.modes.unwrap_or(spans), margin: self.margin, shift_spans: shift }
+    }
+
+    /// Wheel groups, (first, last) absolute position each, for wheels at `wheels`.
+    pub fn wheel_groups(&self, wheels: &[f64]) -> Vec<(f64, f64)> {
+        match self.groups {
+            Grouping::Single => {
+                let (a, b) = wheels.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+                vec![(a, b)]
+            }
+            Grouping::Auto => cluster_wheels(wheels, self.group_gap()),
+        }
+    }
+}
+
+/// Either track, behind one interface with static dispatch. The flexible track is one or more
+/// windows (one per wheel group).
 #[derive(Debug, Clone)]
 pub enum Track {
-    Flexible(Box<FlexibleTrack>),
+    Flexible(Box<MultiWindowTrack>),
     Rigid(RigidTrack),
 }
 
@@ -74,15 +183,49 @@ impl TrackConfig {
         }
     }
 
-    /// Build the track with the window's rear end `margin` behind `x_min` (wheels between
-    /// `x_min` and `x_max`), room for `max_loads` wheel loads, integrated with `zhai`.
+    /// Build the track for one group of wheels between `x_min` and `x_max` (one window whatever
+    /// `groups` says), room for `max_loads` wheel loads, integrated with `zhai`.
     pub fn build(&self, zhai: Zhai, x_min: f64, x_max: f64, max_loads: usize) -> Result<Track> {
+        if self.model == TrackKind::Rigid {
+            return Ok(Track::Rigid(RigidTrack));
+        }
+        let d = self.parameters()?.sleeper.spacing;
+        let w = self.window.params_for(x_max - x_min, d);
+        let window = WindowConfig { groups: Grouping::Single, spans: Some(w.spans), modes: Some(w.modes), shift_spans: Some(w.shift_spans), ..self.window };
+        TrackConfig { window, ..self.clone() }.build_for_wheels(zhai, &[x_min, x_max], max_loads)
+    }
+
+    /// Build the track for wheels at absolute positions `wheels` (any order): one window per wheel
+    /// group (`window.groups`), each with its rear end `margin` behind its group; room for
+    /// `max_loads` wheel loads in each window.
+    pub fn build_for_wheels(&self, zhai: Zhai, wheels: &[f64], max_loads: usize) -> Result<Track> {
         match self.model {
             TrackKind::Rigid => Ok(Track::Rigid(RigidTrack)),
             TrackKind::Flexible => {
-                let mut t = FlexibleTrack::new(self.parameters()?, self.window, zhai, x_min - self.window.margin, max_loads)?;
-                t.place(x_min, x_max)?;
-                Ok(Track::Flexible(Box::new(t)))
+                self.window.validate()?;
+                if wheels.is_empty() || wheels.iter().any(|x| !x.is_finite()) {
+                    return Err(Error::param("wheels", format!("{wheels:?}"), "need at least one wheel, at finite positions"));
+                }
+                let p = self.parameters()?;
+                let d = p.sleeper.spacing;
+                let groups = self.window.wheel_groups(wheels);
+                if groups.len() == 1 {
+                    let (x_min, x_max) = groups[0];
+                    let w = self.window.params_for(x_max - x_min, d);
+                    let mut t = FlexibleTrack::new(p, w, zhai, x_min - w.margin, max_loads)?;
+                    t.place(x_min, x_max)?;
+                    return Ok(Track::Flexible(Box::new(MultiWindowTrack::single(t, x_min, max_loads))));
+                }
+                let last = groups.len() - 1;
+                let spec: Vec<(WindowParams, f64, f64)> = groups
+                    .iter()
+                    .enumerate()
+                    .map(|(g, &(lo, hi))| {
+                        let slack = GROUP_SLACK * ((g > 0) as u8 + (g < last) as u8) as f64;
+                        (self.window.params_for(hi - lo + slack, d), lo, hi)
+                    })
+                    .collect();
+                Ok(Track::Flexible(Box::new(MultiWindowTrack::new(&p, &spec, zhai, max_loads)?)))
             }
         }
     }

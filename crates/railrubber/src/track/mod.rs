@@ -6,12 +6,14 @@
 
 pub mod config;
 pub mod model;
+pub mod multi;
 pub mod params;
 pub mod receptance;
 #[cfg(test)]
 mod validation;
 
-pub use config::{Track, TrackConfig, TrackKind};
+pub use config::{Grouping, Track, TrackConfig, TrackKind, WindowConfig};
 pub use model::{FlexibleTrack, RailPoint, RigidTrack, TrackModel, WheelLoad};
+pub use multi::MultiWindowTrack;
 pub use params::{TrackParams, WindowParams, PRESETS};
 pub use receptance::{receptance, Direction, Receptance, ReceptanceOptions};

@@ -77,7 +77,7 @@ impl TrackModel for RigidTrack {
     }
 }
 
-fn check_loads(loads: &[WheelLoad]) -> Result<()> {
+pub(super) fn check_loads(loads: &[WheelLoad]) -> Result<()> {
     for (i, l) in loads.iter().enumerate() {
         if l.rail > 1 {
             return Err(Error::param(format!("loads[{i}].rail"), l.rail, "must be 0 (left) or 1 (right)"));
@@ -190,6 +190,9 @@ pub struct FlexibleTrack {
     a_prev: Vec<f64>,
     /// sin(beta_k x_i), row i (support), column k (mode).
     s_tab: Vec<f64>,
+    /// The same table transposed (row k, column i): the modes <- supports product then runs
+    /// like the forward one, with its 8 accumulators in registers.
+    s_tab_t: Vec<f64>,
     vert: Bending,
     lat: Bending,
     tor_kk: Vec<f64>,
@@ -264,6 +267,12 @@ impl FlexibleTrack {
                 s_tab[i * n + k] = ((k + 1) as f64 * PI * xi / len).sin();
             }
         }
+        let mut s_tab_t = vec![0.0; ns * n];
+        for i in 0..ns {
+            for k in 0..n {
+                s_tab_t[k * ns + i] = s_tab[i * n + k];
+            }
+        }
         let ndof = 2 * RAIL_BLOCKS * n + 5 * ns;
         let sd = w.shift_spans as f64 * d;
         let mut t = FlexibleTrack {
@@ -278,6 +287,7 @@ impl FlexibleTrack {
             a: vec![0.0; ndof],
             a_prev: vec![0.0; ndof],
             s_tab,
+            s_tab_t,
             vert,
             lat,
             tor_kk,
@@ -605,7 +615,8 @@ impl TrackModel for FlexibleTrack {
             self.f8[i] = f;
         }
         // 4. Back to the modes: g_k = sum_i S_ik f_i.
-        kernels::backward(&self.s_tab, &self.f8, &mut self.g8, n);
+        // (same sums in the same order as accumulating row by row: bitwise equal)
+        kernels::forward(&self.s_tab_t, &self.f8, &mut self.g8, ns);
         // 5. Modal forces per unit length (2/L) sum F sin, wheel loads added in the same lanes.
         let scale = 2.0 / self.len;
         for g in self.g8.iter_mut() {
@@ -617,8 +628,13 @@ impl TrackModel for FlexibleTrack {
                 g[l + 2] = scale * (hf * gl - gt);
             }
         }
+        let mut x_sines = f64::NAN;
         for ld in self.loads.iter() {
-            Self::sines(n, self.len, ld.x - self.x0, &mut self.sin_scratch);
+            // the two wheels of a wheelset share x, and so the sines
+            if ld.x != x_sines {
+                Self::sines(n, self.len, ld.x - self.x0, &mut self.sin_scratch);
+                x_sines = ld.x;
+            }
             let l = 3 * ld.rail;
             for (s, g) in self.sin_scratch.iter().zip(self.g8.iter_mut()) {
                 g[l] += scale * s * ld.fz;
@@ -718,13 +734,14 @@ impl TrackModel for FlexibleTrack {
 /// is built for the baseline x86-64 target; the products are most of the step's cost).
 mod kernels {
     macro_rules! bodies {
-        ($fwd:ident, $bwd:ident, $fma:expr) => {
+        ($fwd:ident, $fma:expr) => {
+            /// out_i = sum_k table[i, k] in_k (row length `n`), 8 lanes.
             #[inline(always)]
-            fn $fwd(s_tab: &[f64], u8: &[[f64; 8]], r8: &mut [[f64; 8]], n: usize) {
-                for (i, r) in r8.iter_mut().enumerate() {
-                    let row = &s_tab[i * n..(i + 1) * n];
+            fn $fwd(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
+                for (i, r) in out.iter_mut().enumerate() {
+                    let row = &table[i * n..(i + 1) * n];
                     let mut acc = [0.0f64; 8];
-                    for (s, u) in row.iter().zip(u8.iter()) {
+                    for (s, u) in row.iter().zip(input.iter()) {
                         for c in 0..8 {
                             acc[c] = $fma(*s, u[c], acc[c]);
                         }
@@ -732,33 +749,16 @@ mod kernels {
                     *r = acc;
                 }
             }
-            #[inline(always)]
-            fn $bwd(s_tab: &[f64], f8: &[[f64; 8]], g8: &mut [[f64; 8]], n: usize) {
-                g8.iter_mut().for_each(|g| *g = [0.0; 8]);
-                for (i, f) in f8.iter().enumerate() {
-                    let row = &s_tab[i * n..(i + 1) * n];
-                    for (s, g) in row.iter().zip(g8.iter_mut()) {
-                        for c in 0..8 {
-                            g[c] = $fma(*s, f[c], g[c]);
-                        }
-                    }
-                }
-            }
         };
     }
-    bodies!(fwd_plain, bwd_plain, |a: f64, b: f64, c: f64| a * b + c);
+    bodies!(fwd_plain, |a: f64, b: f64, c: f64| a * b + c);
     #[cfg(target_arch = "x86_64")]
-    bodies!(fwd_fused, bwd_fused, |a: f64, b: f64, c: f64| a.mul_add(b, c));
+    bodies!(fwd_fused, |a: f64, b: f64, c: f64| a.mul_add(b, c));
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn fwd_avx2(s_tab: &[f64], u8: &[[f64; 8]], r8: &mut [[f64; 8]], n: usize) {
-        fwd_fused(s_tab, u8, r8, n)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn bwd_avx2(s_tab: &[f64], f8: &[[f64; 8]], g8: &mut [[f64; 8]], n: usize) {
-        bwd_fused(s_tab, f8, g8, n)
+    unsafe fn fwd_avx2(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
+        fwd_fused(table, input, out, n)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -768,22 +768,13 @@ mod kernels {
         *HAS.get_or_init(|| is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"))
     }
 
-    pub(super) fn forward(s_tab: &[f64], u8: &[[f64; 8]], r8: &mut [[f64; 8]], n: usize) {
+    pub(super) fn forward(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU supports the enabled features (checked above).
-            return unsafe { fwd_avx2(s_tab, u8, r8, n) };
+            return unsafe { fwd_avx2(table, input, out, n) };
         }
-        fwd_plain(s_tab, u8, r8, n)
-    }
-
-    pub(super) fn backward(s_tab: &[f64], f8: &[[f64; 8]], g8: &mut [[f64; 8]], n: usize) {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
-            // SAFETY: as above.
-            return unsafe { bwd_avx2(s_tab, f8, g8, n) };
-        }
-        bwd_plain(s_tab, f8, g8, n)
+        fwd_plain(table, input, out, n)
     }
 }
 
