@@ -5,7 +5,7 @@
 mod common;
 
 use railrubber::integrate::Zhai;
-use railrubber::track::{FlexibleTrack, TrackParams, WheelLoad, WindowParams};
+use railrubber::track::{FlexibleTrack, Track, TrackConfig, TrackModel, TrackParams, WheelLoad, WindowConfig, WindowParams};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -37,5 +37,33 @@ fn main() {
         };
         black_box(&t);
         println!("{spans:5} {modes:5} {:5} {wall:12.2} {cpu:>16}", t.n_dof());
+    }
+    // The case-file layouts for the preset Bo-Bo: one window for all wheels, one per bogie.
+    println!("\nBo-Bo layout                 bays      dof   wall_us_per_step  cpu_us_per_step");
+    for (label, window) in [("single (old default)", WindowConfig::single()), ("per bogie (default)", WindowConfig::default())] {
+        let cfg = TrackConfig { window, ..TrackConfig::default() };
+        let xs = common::BOBO_AXLES;
+        let wheels: Vec<f64> = xs.iter().flat_map(|&x| [x, x]).collect();
+        let mut t = cfg.build_for_wheels(Zhai::default(), &wheels, 8).unwrap();
+        let (bays, dof) = match &t {
+            Track::Flexible(m) => (m.windows().iter().map(|w| w.window().spans.to_string()).collect::<Vec<_>>().join("+"), m.n_dof()),
+            Track::Rigid(_) => unreachable!(),
+        };
+        let mut loads = [WheelLoad::default(); 8];
+        let steps = 40_000;
+        for _ in 0..steps / 10 {
+            common::step(&mut t, &mut loads, &xs);
+        }
+        let (c0, w0) = (cpu_ns(), Instant::now());
+        for _ in 0..steps {
+            common::step(&mut t, &mut loads, &xs);
+        }
+        let wall = w0.elapsed().as_secs_f64() * 1e6 / steps as f64;
+        let cpu = match (c0, cpu_ns()) {
+            (Some(a), Some(b)) => format!("{:.2}", (b - a) as f64 * 1e-3 / steps as f64),
+            _ => "n/a".into(),
+        };
+        black_box(t.rail_point(0, xs[0]));
+        println!("{label:<26} {bays:>7} {dof:>8} {wall:12.2} {cpu:>16}");
     }
 }

@@ -62,9 +62,10 @@ impl Zhai {
     pub fn predict(&self, n: usize, dt: f64, x: &mut [f64], v: &mut [f64], a: &[f64], a_prev: &[f64]) {
         let (psi, phi) = self.coeffs(n);
         let dt2 = dt * dt;
-        for i in 0..x.len() {
-            x[i] += v[i] * dt + (0.5 + psi) * a[i] * dt2 - psi * a_prev[i] * dt2;
-            v[i] += (1.0 + phi) * a[i] * dt - phi * a_prev[i] * dt;
+        // zipped slices: no bounds checks, so the loop vectorises (same arithmetic, same results)
+        for (((x, v), &a), &ap) in x.iter_mut().zip(v.iter_mut()).zip(a).zip(a_prev) {
+            *x += *v * dt + (0.5 + psi) * a * dt2 - psi * ap * dt2;
+            *v += (1.0 + phi) * a * dt - phi * ap * dt;
         }
     }
 

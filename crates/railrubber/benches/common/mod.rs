@@ -1,6 +1,6 @@
 //! The workload shared by the track benchmarks: a Bo-Bo locomotive's 8 wheel loads on a window.
 
-use railrubber::track::{FlexibleTrack, TrackModel, WheelLoad};
+use railrubber::track::{TrackModel, WheelLoad};
 
 /// Axle positions 0, 2.8, 11, 13.8 m behind the front one, the front 3 m from the window end.
 pub fn axle_positions(spans: usize) -> [f64; 4] {
@@ -10,7 +10,7 @@ pub fn axle_positions(spans: usize) -> [f64; 4] {
 
 /// One 1e-5 s step: predict, 8 rail-point queries, 8 loads from a stiff contact, evaluate.
 #[inline]
-pub fn step(t: &mut FlexibleTrack, loads: &mut [WheelLoad; 8], xs: &[f64; 4]) {
+pub fn step(t: &mut impl TrackModel, loads: &mut [WheelLoad; 8], xs: &[f64; 4]) {
     t.predict(1e-5);
     for (j, l) in loads.iter_mut().enumerate() {
         let x = xs[j / 2];
@@ -20,3 +20,7 @@ pub fn step(t: &mut FlexibleTrack, loads: &mut [WheelLoad; 8], xs: &[f64; 4]) {
     t.set_loads(loads).unwrap();
     t.evaluate();
 }
+
+/// The preset Bo-Bo locomotive's axles (0, 2.8, 10.4, 13.2 m from the rear one), rear at 10 m.
+#[allow(dead_code)]
+pub const BOBO_AXLES: [f64; 4] = [10.0, 12.8, 20.4, 23.2];

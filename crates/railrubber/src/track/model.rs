@@ -188,11 +188,8 @@ pub struct FlexibleTrack {
     v: Vec<f64>,
     a: Vec<f64>,
     a_prev: Vec<f64>,
-    /// sin(beta_k x_i), row i (support), column k (mode).
-    s_tab: Vec<f64>,
-    /// The same table transposed (row k, column i): the modes <- supports product then runs
-    /// like the forward one, with its 8 accumulators in registers.
-    s_tab_t: Vec<f64>,
+    /// The products with the table sin(beta_k x_i) (supports <- modes and back).
+    sines_tab: kernels::SineProducts,
     vert: Bending,
     lat: Bending,
     tor_kk: Vec<f64>,
@@ -260,19 +257,6 @@ impl FlexibleTrack {
             tor_kk[k] = gk * beta * beta / rho_i0;
             tor_c[k] = 2.0 * r.modal_damping_ratio * tor_kk[k].sqrt();
         }
-        let mut s_tab = vec![0.0; ns * n];
-        for i in 0..ns {
-            let xi = (i + 1) as f64 * d;
-            for k in 0..n {
-                s_tab[i * n + k] = ((k + 1) as f64 * PI * xi / len).sin();
-            }
-        }
-        let mut s_tab_t = vec![0.0; ns * n];
-        for i in 0..ns {
-            for k in 0..n {
-                s_tab_t[k * ns + i] = s_tab[i * n + k];
-            }
-        }
         let ndof = 2 * RAIL_BLOCKS * n + 5 * ns;
         let sd = w.shift_spans as f64 * d;
         let mut t = FlexibleTrack {
@@ -286,8 +270,7 @@ impl FlexibleTrack {
             v: vec![0.0; ndof],
             a: vec![0.0; ndof],
             a_prev: vec![0.0; ndof],
-            s_tab,
-            s_tab_t,
+            sines_tab: kernels::SineProducts::new(w.spans, n),
             vert,
             lat,
             tor_kk,
@@ -564,7 +547,7 @@ impl TrackModel for FlexibleTrack {
             }
         }
         // 2. To the supports: r_i = sum_k S_ik u_k (8 lanes at once).
-        kernels::forward(&self.s_tab, &self.u8, &mut self.r8, n);
+        self.sines_tab.forward(&self.u8, &mut self.r8);
         // 3. Pad forces, sleepers, ballast.
         let sb = 2 * RAIL_BLOCKS * n;
         let a_seat = p.sleeper.rail_seat_half_distance;
@@ -615,8 +598,7 @@ impl TrackModel for FlexibleTrack {
             self.f8[i] = f;
         }
         // 4. Back to the modes: g_k = sum_i S_ik f_i.
-        // (same sums in the same order as accumulating row by row: bitwise equal)
-        kernels::forward(&self.s_tab_t, &self.f8, &mut self.g8, ns);
+        self.sines_tab.backward(&self.f8, &mut self.g8);
         // 5. Modal forces per unit length (2/L) sum F sin, wheel loads added in the same lanes.
         let scale = 2.0 / self.len;
         for g in self.g8.iter_mut() {
@@ -761,6 +743,116 @@ mod kernels {
         fwd_fused(table, input, out, n)
     }
 
+    /// Products with S_ik = sin(pi k i / N) (supports i = 1..N-1, modes k = 1..n) at half the
+    /// cost of the dense ones: row N - i equals row i times (-1)^(k+1), so with the odd-k and
+    /// even-k parts O_i, E_i of row i, r_i = O_i + E_i and r_(N-i) = O_i - E_i; backwards, odd
+    /// modes see f_i + f_(N-i) and even modes f_i - f_(N-i) (rows i <= N/2 only).
+    #[derive(Debug, Clone)]
+    pub(super) struct SineProducts {
+        /// Half rows (i = 1..h, the middle row N/2 included when N is even): odd and even modes.
+        odd: Vec<f64>,
+        even: Vec<f64>,
+        /// The same, transposed (row = mode).
+        odd_t: Vec<f64>,
+        even_t: Vec<f64>,
+        n: usize,
+        ns: usize,
+        h: usize,
+        in_odd: Vec<[f64; 8]>,
+        in_even: Vec<[f64; 8]>,
+        out_odd: Vec<[f64; 8]>,
+        out_even: Vec<[f64; 8]>,
+    }
+
+    impl SineProducts {
+        pub(super) fn new(spans: usize, n: usize) -> Self {
+            let ns = spans - 1;
+            let h = spans / 2; // rows 1..=h; row h is its own mirror when spans is even
+            let (no, ne) = ((n + 1) / 2, n / 2);
+            let s = |i: usize, k: usize| (k as f64 * std::f64::consts::PI * i as f64 / spans as f64).sin();
+            let mut t = SineProducts {
+                odd: vec![0.0; h * no],
+                even: vec![0.0; h * ne],
+                odd_t: vec![0.0; h * no],
+                even_t: vec![0.0; h * ne],
+                n,
+                ns,
+                h,
+                in_odd: vec![[0.0; 8]; no.max(h)],
+                in_even: vec![[0.0; 8]; ne.max(h)],
+                out_odd: vec![[0.0; 8]; no.max(h)],
+                out_even: vec![[0.0; 8]; ne.max(h)],
+            };
+            for j in 0..h {
+                for m in 0..no {
+                    let v = s(j + 1, 2 * m + 1);
+                    t.odd[j * no + m] = v;
+                    t.odd_t[m * h + j] = v;
+                }
+                for m in 0..ne {
+                    let v = s(j + 1, 2 * m + 2);
+                    t.even[j * ne + m] = v;
+                    t.even_t[m * h + j] = v;
+                }
+            }
+            t
+        }
+
+        /// Mirror support index (0-based) of half row j, or None for the middle row.
+        #[inline]
+        fn mirror(&self, j: usize) -> Option<usize> {
+            let m = self.ns - 1 - j;
+            (m != j).then_some(m)
+        }
+
+        /// r_i = sum_k S_ik u_k.
+        pub(super) fn forward(&mut self, u: &[[f64; 8]], r: &mut [[f64; 8]]) {
+            let (no, ne, h) = ((self.n + 1) / 2, self.n / 2, self.h);
+            for (m, c) in u.chunks(2).enumerate() {
+                self.in_odd[m] = c[0];
+                if c.len() == 2 {
+                    self.in_even[m] = c[1];
+                }
+            }
+            forward(&self.odd, &self.in_odd[..no], &mut self.out_odd[..h], no);
+            forward(&self.even, &self.in_even[..ne], &mut self.out_even[..h], ne);
+            for j in 0..h {
+                let (o, e) = (self.out_odd[j], self.out_even[j]);
+                r[j] = std::array::from_fn(|c| o[c] + e[c]);
+                if let Some(m) = self.mirror(j) {
+                    r[m] = std::array::from_fn(|c| o[c] - e[c]);
+                }
+            }
+        }
+
+        /// g_k = sum_i S_ik f_i.
+        pub(super) fn backward(&mut self, f: &[[f64; 8]], g: &mut [[f64; 8]]) {
+            let (no, ne, h) = ((self.n + 1) / 2, self.n / 2, self.h);
+            for j in 0..h {
+                let a = f[j];
+                match self.mirror(j) {
+                    Some(m) => {
+                        let b = f[m];
+                        self.in_odd[j] = std::array::from_fn(|c| a[c] + b[c]);
+                        self.in_even[j] = std::array::from_fn(|c| a[c] - b[c]);
+                    }
+                    None => {
+                        self.in_odd[j] = a;
+                        self.in_even[j] = a;
+                    }
+                }
+            }
+            forward(&self.odd_t, &self.in_odd[..h], &mut self.out_odd[..no], h);
+            forward(&self.even_t, &self.in_even[..h], &mut self.out_even[..ne], h);
+            for (m, c) in g.chunks_mut(2).enumerate() {
+                c[0] = self.out_odd[m];
+                if c.len() == 2 {
+                    c[1] = self.out_even[m];
+                }
+            }
+        }
+    }
+
     #[cfg(target_arch = "x86_64")]
     fn has_avx2() -> bool {
         use std::sync::OnceLock;
@@ -768,7 +860,7 @@ mod kernels {
         *HAS.get_or_init(|| is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"))
     }
 
-    pub(super) fn forward(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
+    fn forward(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU supports the enabled features (checked above).
@@ -878,6 +970,33 @@ mod tests {
         t.evaluate();
         for _ in 0..steps {
             t.step(dt, loads).unwrap();
+        }
+    }
+
+    #[test]
+    fn half_sine_products_equal_the_dense_ones() {
+        // even and odd bay counts, fewer, as many and more modes than supports
+        for &(spans, n) in &[(26usize, 26usize), (25, 25), (48, 48), (10, 4), (11, 30), (4, 1)] {
+            let ns = spans - 1;
+            let s = |i: usize, k: usize| ((k + 1) as f64 * PI * (i + 1) as f64 / spans as f64).sin();
+            let u: Vec<[f64; 8]> = (0..n).map(|k| std::array::from_fn(|c| ((k * 8 + c) as f64 * 0.37).sin())).collect();
+            let f: Vec<[f64; 8]> = (0..ns).map(|i| std::array::from_fn(|c| ((i * 8 + c) as f64 * 0.71).cos())).collect();
+            let mut p = kernels::SineProducts::new(spans, n);
+            let (mut r, mut g) = (vec![[0.0; 8]; ns], vec![[0.0; 8]; n]);
+            p.forward(&u, &mut r);
+            p.backward(&f, &mut g);
+            for i in 0..ns {
+                for c in 0..8 {
+                    let want: f64 = (0..n).map(|k| s(i, k) * u[k][c]).sum();
+                    assert!((r[i][c] - want).abs() < 1e-12 * (n as f64), "fwd {spans}/{n} i {i}: {} vs {want}", r[i][c]);
+                }
+            }
+            for k in 0..n {
+                for c in 0..8 {
+                    let want: f64 = (0..ns).map(|i| s(i, k) * f[i][c]).sum();
+                    assert!((g[k][c] - want).abs() < 1e-12 * (ns as f64), "bwd {spans}/{n} k {k}: {} vs {want}", g[k][c]);
+                }
+            }
         }
     }
 

@@ -60,7 +60,7 @@ impl MultiWindowTrack {
         let last = groups.len() - 1;
         let mut windows = Vec::with_capacity(groups.len());
         let mut rel = Vec::with_capacity(groups.len());
-        for (g, (w, lo, hi)) in groups.iter().enumerate() {
+        for (g, (_, lo, hi)) in groups.iter().enumerate() {
             if !(hi >= lo) || (g > 0 && !(*lo > groups[g - 1].2)) {
                 return Err(Error::param(format!("window group {g}"), format!("[{lo}, {hi}] m"), "groups must be ordered along the track and not interleave"));
             }

@@ -383,3 +383,149 @@ fn equilibrate_gives_the_settled_static_state() {
     a.step(1e-5, &loads).unwrap();
     assert!((a.rail_point(1, x).z - z0).abs() < 1e-9 * z0);
 }
+
+/// Bo-Bo locomotive wheel pattern (axle offsets from the rear axle, m: preset bobo-locomotive).
+const BOBO: [f64; 4] = [0.0, 2.8, 10.4, 13.2];
+
+/// Histories of a Bo-Bo's 8 wheels rolling at 70 km/h over `track`: per sample, the vertical and
+/// lateral wheel-rail forces and the rail's vertical and lateral deflection under each wheel.
+struct BoBoRun {
+    fz: Vec<[f64; 8]>,
+    fy: Vec<[f64; 8]>,
+    zr: Vec<[f64; 8]>,
+    yr: Vec<[f64; 8]>,
+}
+
+/// Each wheel: 900 kg unsprung mass, 115 kN static load on a linear contact spring 1.4e9 N/m, and
+/// a lateral force of 20 kN pushing it right on a lateral contact spring of 5e7 N/m acting at the
+/// rail head (0.13 m above the shear centre, so the rail also twists). The track starts in static
+/// equilibrium under the static loads.
+fn roll_bobo(cfg: &super::config::TrackConfig, x_rear: f64, travel: f64) -> (BoBoRun, usize) {
+    use super::config::Track;
+    let (dt, speed) = (1e-5, 70.0 / 3.6);
+    let (m_w, p, k_h, f_lat, k_y, h) = (900.0, 1.15e5, 1.4e9, 2.0e4, 5.0e7, 0.13);
+    let xs = |x_r: f64| -> [f64; 8] { std::array::from_fn(|j| x_r + BOBO[j / 2]) };
+    let x_at = xs(x_rear);
+    let mut t = cfg.build_for_wheels(Zhai::default(), &x_at, 8).unwrap();
+    let mut loads: [WheelLoad; 8] = std::array::from_fn(|j| WheelLoad { rail: j % 2, x: x_at[j], fz: p, fy: f_lat, mx: h * f_lat });
+    t.set_loads(&loads).unwrap();
+    match &mut t {
+        Track::Flexible(f) => f.equilibrate().unwrap(),
+        Track::Rigid(_) => unreachable!(),
+    }
+    let zhai = Zhai::default();
+    // wheel DOFs: 8 vertical then 8 lateral, at the static offsets on the deflected rails
+    let mut q = [0.0; 16];
+    for j in 0..8 {
+        let r = t.rail_point(j % 2, x_at[j]);
+        q[j] = r.z + p / k_h;
+        q[8 + j] = r.y + h * r.roll + f_lat / k_y;
+    }
+    let (mut v, mut a, mut a_prev) = ([0.0; 16], [0.0; 16], [0.0; 16]);
+    let mut out = BoBoRun { fz: vec![], fy: vec![], zr: vec![], yr: vec![] };
+    let steps = (travel / speed / dt) as usize;
+    for n in 0..=steps {
+        if n > 0 {
+            zhai.predict(n - 1, dt, &mut q, &mut v, &a, &a_prev);
+            t.predict(dt);
+            a_prev = a;
+        }
+        let xr = x_rear + speed * dt * n as f64;
+        t.follow(xr, xr + BOBO[3]).unwrap();
+        let x = xs(xr);
+        let (mut zr, mut yr) = ([0.0; 8], [0.0; 8]);
+        for j in 0..8 {
+            let r = t.rail_point(j % 2, x[j]);
+            let fz = (k_h * (q[j] - r.z)).max(0.0);
+            let fy = k_y * (q[8 + j] - r.y - h * r.roll);
+            loads[j] = WheelLoad { rail: j % 2, x: x[j], fz, fy, mx: h * fy };
+            a[j] = (p - fz) / m_w;
+            a[8 + j] = (f_lat - fy) / m_w;
+            zr[j] = r.z;
+            yr[j] = r.y;
+        }
+        t.set_loads(&loads).unwrap();
+        t.evaluate();
+        if n % 50 == 0 {
+            out.fz.push(loads.map(|l| l.fz));
+            out.fy.push(loads.map(|l| l.fy));
+            out.zr.push(zr);
+            out.yr.push(yr);
+        }
+    }
+    let shifts = match &t {
+        Track::Flexible(f) => f.shifts(),
+        Track::Rigid(_) => 0,
+    };
+    (out, shifts)
+}
+
+/// Largest |a - b| over all wheels and samples, and the largest |a| (for scale).
+fn max_diff(a: &[[f64; 8]], b: &[[f64; 8]]) -> (f64, f64) {
+    a.iter().zip(b).fold((0.0f64, 0.0f64), |(d, m), (x, y)| {
+        (x.iter().zip(y).fold(d, |d, (u, w)| d.max((u - w).abs())), x.iter().fold(m, |m, u| m.max(u.abs())))
+    })
+}
+
+fn window_cfg(text: &str) -> super::config::TrackConfig {
+    super::config::TrackConfig::from_toml(&format!("model = \"flexible\"\n[window]\n{text}")).unwrap()
+}
+
+#[test]
+fn per_bogie_windows_match_one_long_track() {
+    // Reference: one 64-bay window that never moves; test: the default per-bogie windows
+    // (2 x 26 bays, shift 1 bay), which move ~5 times each over the 3 m.
+    let (x_rear, travel) = (7.0, 3.0);
+    let (r, s_ref) = roll_bobo(&window_cfg("groups = \"single\"\nspans = 64"), x_rear, travel);
+    let cfg = window_cfg("");
+    let (g, s_g) = roll_bobo(&cfg, x_rear, travel);
+    assert_eq!(s_ref, 0);
+    assert!(s_g >= 8, "windows moved {s_g} times");
+    let (dfz, fz) = max_diff(&r.fz, &g.fz);
+    let (dfy, fy) = max_diff(&r.fy, &g.fy);
+    let (dz, z) = max_diff(&r.zr, &g.zr);
+    let (dy, y) = max_diff(&r.yr, &g.yr);
+    eprintln!("per-bogie windows vs long track: dFz {dfz:.1} N (max {fz:.0}), dFy {dfy:.1} N (max {fy:.0}), dz {dz:.3e} m (max {z:.3e}), dy {dy:.3e} (max {y:.3e})");
+    // limits: the window-margin error of the single window (0.5 % of the static load, see
+    // moving_window_does_not_disturb_wheel_rail_force) and 1 % of the deflections
+    assert!(dfz < 0.005 * 1.15e5 && dfy < 0.005 * 2.0e4, "dFz {dfz} dFy {dfy}");
+    assert!(dz < 0.01 * z && dy < 0.01 * y, "dz {dz} of {z}, dy {dy} of {y}");
+}
+
+/// Table for docs/theory/track.md (run with --release --ignored --nocapture): window layouts
+/// against one 80-bay window that never moves, Bo-Bo over 9 m at 70 km/h.
+#[test]
+#[ignore]
+fn per_bogie_window_table() {
+    let (x_rear, travel) = (7.0, 9.0);
+    let (r, _) = roll_bobo(&window_cfg("groups = \"single\"\nspans = 80"), x_rear, travel);
+    for text in [
+        "groups = \"single\"",
+        "groups = \"single\"\nshift_spans = 1\nspans = 44",
+        "",
+        "shift_spans = 4",
+        "margin = 4.8",
+        "margin = 3.6",
+        "margin = 2.4",
+    ] {
+        let cfg = window_cfg(text);
+        let t = cfg.build_for_wheels(Zhai::default(), &BOBO.map(|o| x_rear + o), 8).unwrap();
+        let layout = match &t {
+            super::config::Track::Flexible(f) => f.windows().iter().map(|w| w.window().spans.to_string()).collect::<Vec<_>>().join("+"),
+            _ => unreachable!(),
+        };
+        let (g, shifts) = roll_bobo(&cfg, x_rear, travel);
+        let (dfz, _) = max_diff(&r.fz, &g.fz);
+        let (dfy, _) = max_diff(&r.fy, &g.fy);
+        let (dz, z) = max_diff(&r.zr, &g.zr);
+        let (dy, y) = max_diff(&r.yr, &g.yr);
+        eprintln!(
+            "[{}] bays {layout}, {shifts} shifts: dFz {dfz:.1} N ({:.3} % of 115 kN), dFy {dfy:.1} N ({:.3} % of 20 kN), dz {:.3} %, dy {:.3} %",
+            text.replace('\n', ", "),
+            dfz / 1150.0,
+            dfy / 200.0,
+            100.0 * dz / z,
+            100.0 * dy / y
+        );
+    }
+}
