@@ -142,8 +142,15 @@ impl WindowConfig {
         let shift = self.shift();
         let spans = self.spans.unwrap_or_else(|| match self.groups {
             Grouping::Single => 48,
-            // the 1e-9 keeps an exact fit from rounding up a bay
-            Grouping::Auto => (((span + 2.0 * self.margin) / d + shift as f64 - 1e-9).ceil() as usize).max(shift + 1).max(4),
+            Grouping::Auto => {
+                // the window check's own sum, so an exact fit in floating point is not refused
+                let need = span + 2.0 * self.margin + shift as f64 * d;
+                let mut n = ((need / d - 1e-9).ceil() as usize).max(shift + 1).max(4);
+                if need > n as f64 * d {
+                    n += 1;
+                }
+                n
+            }
         });
         WindowParams { spans, modes: self.modes.unwrap_or(spans), margin: self.margin, shift_spans: shift }
     }
@@ -293,5 +300,49 @@ mod tests {
         assert!(e.contains("slab"), "{e}");
         let e = TrackConfig::from_toml("preset = \"nope\"").unwrap().build(Zhai::default(), 0.0, 1.0, 8).unwrap_err().to_string();
         assert!(e.contains("nope"), "{e}");
+    }
+
+    /// The preset Bo-Bo's wheels (two per axle), rear axle at 20 m.
+    fn bobo() -> Vec<f64> {
+        [20.0, 22.8, 30.4, 33.2].iter().flat_map(|&x| [x, x]).collect()
+    }
+
+    fn layout(t: &Track) -> Vec<(usize, usize, usize)> {
+        match t {
+            Track::Flexible(m) => m.windows().iter().map(|w| (w.window().spans, w.window().modes, w.window().shift_spans)).collect(),
+            Track::Rigid(_) => vec![],
+        }
+    }
+
+    #[test]
+    fn default_layout_is_one_window_per_bogie() {
+        let t = TrackConfig::default().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap();
+        // 2.8 m wheelbase + 0.05 m slack + 2 x 6 m + one 0.6 m shift = 15.45 m -> 26 bays
+        assert_eq!(layout(&t), vec![(26, 26, 1), (26, 26, 1)]);
+        let single = TrackConfig { window: WindowConfig::single(), ..TrackConfig::default() };
+        assert_eq!(layout(&single.build_for_wheels(Zhai::default(), &bobo(), 8).unwrap()), vec![(48, 48, 4)]);
+        // a gap above group_gap splits, below it does not
+        let wide = TrackConfig::from_toml("[window]\ngroup_gap = 8.0").unwrap();
+        assert_eq!(layout(&wide.build_for_wheels(Zhai::default(), &bobo(), 8).unwrap()).len(), 1);
+        let given = TrackConfig::from_toml("[window]\nspans = 30\nmodes = 60").unwrap();
+        assert_eq!(layout(&given.build_for_wheels(Zhai::default(), &bobo(), 8).unwrap()), vec![(30, 60, 1), (30, 60, 1)]);
+        // the single-group build derives its spans the same way
+        assert_eq!(layout(&TrackConfig::default().build(Zhai::default(), 0.0, 13.2, 8).unwrap()), vec![(43, 43, 1)]);
+    }
+
+    #[test]
+    fn bad_window_settings_name_the_key_and_value() {
+        let e = TrackConfig::from_toml("[window]\ngroups = \"bogies\"").unwrap_err().to_string();
+        assert!(e.contains("bogies") && e.contains("auto"), "{e}");
+        let e = TrackConfig::from_toml("[window]\ngroup_gap = 3.0").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.group_gap") && e.contains('3') && e.contains("window.margin"), "{e}");
+        let e = TrackConfig::from_toml("[window]\nspans = 20").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.spans") && e.contains("20") && e.contains("group 0"), "{e}");
+        let e = TrackConfig::from_toml("[window]\nshift_spans = 0").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.shift_spans") && e.contains('0'), "{e}");
+        let e = TrackConfig::from_toml("[window]\nmargin = -1.0").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.margin") && e.contains("-1"), "{e}");
+        let e = TrackConfig::from_toml("[window]\ngroup = \"auto\"").unwrap_err().to_string();
+        assert!(e.contains("group"), "{e}");
     }
 }

@@ -436,18 +436,29 @@ impl FlexibleTrack {
         self.shifts += 1;
     }
 
-    /// Fill `sin_scratch` with sin(beta_k xr), k = 1..n, by the Chebyshev recurrence.
+    /// Fill `out[..n]` with sin(beta_k xr), k = 1..n, by the Chebyshev recurrence in steps of
+    /// 2 theta on the odd and even k (two independent chains: half the latency of one).
     #[inline]
     fn sines(n: usize, len: f64, xr: f64, out: &mut [f64]) {
         let th = PI * xr / len;
         let s1 = th.sin();
         let c2 = 2.0 * th.cos();
-        let (mut sp, mut s) = (0.0, s1);
-        for o in out.iter_mut().take(n) {
-            *o = s;
-            let nx = c2 * s - sp;
-            sp = s;
-            s = nx;
+        let d2 = c2 * c2 - 2.0; // 2 cos(2 theta)
+        // (previous, current) of each chain: odd k from s_-1 = -s_1, even k from s_0 = 0
+        let (mut op, mut o) = (-s1, s1);
+        let (mut ep, mut e) = (0.0, c2 * s1);
+        let mut pairs = out[..n].chunks_exact_mut(2);
+        for c in &mut pairs {
+            c[0] = o;
+            c[1] = e;
+            let (no, ne) = (d2 * o - op, d2 * e - ep);
+            op = o;
+            o = no;
+            ep = e;
+            e = ne;
+        }
+        if let [last] = pairs.into_remainder() {
+            *last = o;
         }
     }
 
@@ -536,11 +547,16 @@ impl TrackModel for FlexibleTrack {
         for rail in 0..2 {
             let b = rail * RAIL_BLOCKS * n;
             let lane = 3 * rail;
+            // slices of known length n: no bounds checks in the loop
+            let (xv, vvs) = (&x[b..b + n], &v[b..b + n]);
+            let (xl, vls) = (&x[b + 2 * n..b + 3 * n], &v[b + 2 * n..b + 3 * n]);
+            let (xt, vts) = (&x[b + 4 * n..b + 5 * n], &v[b + 4 * n..b + 5 * n]);
+            let u8s = &mut self.u8[..n];
             for k in 0..n {
-                let (wv, vv) = (x[b + k], v[b + k]);
-                let (wl, vl) = (x[b + 2 * n + k], v[b + 2 * n + k]);
-                let (th, vt) = (x[b + 4 * n + k], v[b + 4 * n + k]);
-                let u = &mut self.u8[k];
+                let (wv, vv) = (xv[k], vvs[k]);
+                let (wl, vl) = (xl[k], vls[k]);
+                let (th, vt) = (xt[k], vts[k]);
+                let u = &mut u8s[k];
                 u[lane] = kpv * wv + cpv * vv;
                 u[lane + 1] = kph * (wl - hf * th) + cph * (vl - hf * vt);
                 u[lane + 2] = kpt * th + cpt * vt;
@@ -551,9 +567,9 @@ impl TrackModel for FlexibleTrack {
         // 3. Pad forces, sleepers, ballast.
         let sb = 2 * RAIL_BLOCKS * n;
         let a_seat = p.sleeper.rail_seat_half_distance;
-        let (ms, js) = (p.sleeper.mass, p.sleeper.roll_inertia);
+        let (inv_ms, inv_js) = (1.0 / p.sleeper.mass, 1.0 / p.sleeper.roll_inertia);
         let (ksl, csl) = (p.sleeper.lateral_stiffness, p.sleeper.lateral_damping);
-        let (kb, cb, mb) = (p.ballast.stiffness, p.ballast.damping, p.ballast.mass);
+        let (kb, cb, inv_mb) = (p.ballast.stiffness, p.ballast.damping, 1.0 / p.ballast.mass);
         let (kw, cw) = (p.ballast.shear_stiffness, p.ballast.shear_damping);
         let (kf, cf) = (p.subgrade.stiffness, p.subgrade.damping);
         let acc = &mut self.a;
@@ -584,7 +600,7 @@ impl TrackModel for FlexibleTrack {
                 if i + 1 < ns {
                     fsh += kw * (zb - x[jb + 1]) + cw * (vzb - v[jb + 1]);
                 }
-                acc[jb] = (fb - kf * zb - cf * vzb - fsh) / mb;
+                acc[jb] = (fb - kf * zb - cf * vzb - fsh) * inv_mb;
                 fz_s += fv - fb;
                 m_s += ysign * (fv - fb) + mt;
                 fy_s += fl;
@@ -592,9 +608,9 @@ impl TrackModel for FlexibleTrack {
                 f[3 * rail + 1] = fl;
                 f[3 * rail + 2] = mt;
             }
-            acc[sb + i] = fz_s / ms;
-            acc[sb + ns + i] = (fy_s - ksl * ys - csl * vys) / ms;
-            acc[sb + 2 * ns + i] = m_s / js;
+            acc[sb + i] = fz_s * inv_ms;
+            acc[sb + ns + i] = (fy_s - ksl * ys - csl * vys) * inv_ms;
+            acc[sb + 2 * ns + i] = m_s * inv_js;
             self.f8[i] = f;
         }
         // 4. Back to the modes: g_k = sum_i S_ik f_i.
@@ -632,15 +648,22 @@ impl TrackModel for FlexibleTrack {
                 let o = b + blk * n;
                 let op = o + n;
                 let q = if blk == 0 { lane } else { lane + 1 };
+                // slices of known length n: no bounds checks in the loop
+                let (xw, vw, xp, vp) = (&x[o..o + n], &v[o..o + n], &x[op..op + n], &v[op..op + n]);
+                let (ww, wp, cw, pw, pp, cp) = (&bend.ww[..n], &bend.wp[..n], &bend.cw[..n], &bend.pw[..n], &bend.pp[..n], &bend.cp[..n]);
+                let g8 = &self.g8[..n];
+                let (aw, ap) = acc[o..o + 2 * n].split_at_mut(n);
                 for k in 0..n {
-                    let (wk, vk, pk) = (x[o + k], v[o + k], x[op + k]);
-                    acc[o + k] = bend.inv_m * self.g8[k][q] - bend.ww[k] * wk + bend.wp[k] * pk - bend.cw[k] * vk;
-                    acc[op + k] = if bend.timoshenko { bend.pw[k] * wk - bend.pp[k] * pk - bend.cp[k] * v[op + k] } else { 0.0 };
+                    let (wk, vk, pk) = (xw[k], vw[k], xp[k]);
+                    aw[k] = bend.inv_m * g8[k][q] - ww[k] * wk + wp[k] * pk - cw[k] * vk;
+                    ap[k] = if bend.timoshenko { pw[k] * wk - pp[k] * pk - cp[k] * vp[k] } else { 0.0 };
                 }
             }
             let o = b + 4 * n;
+            let (xt, vt, kk, ct, g8) = (&x[o..o + n], &v[o..o + n], &self.tor_kk[..n], &self.tor_c[..n], &self.g8[..n]);
+            let at = &mut acc[o..o + n];
             for k in 0..n {
-                acc[o + k] = self.tor_inv_m * self.g8[k][lane + 2] - self.tor_kk[k] * x[o + k] - self.tor_c[k] * v[o + k];
+                at[k] = self.tor_inv_m * g8[k][lane + 2] - kk[k] * xt[k] - ct[k] * vt[k];
             }
         }
     }
@@ -970,6 +993,18 @@ mod tests {
         t.evaluate();
         for _ in 0..steps {
             t.step(dt, loads).unwrap();
+        }
+    }
+
+    #[test]
+    fn load_sines_match_direct_sines() {
+        let mut out = vec![0.0; 49];
+        for &(n, xr) in &[(49usize, 0.013), (48, 7.77), (26, 15.3), (1, 3.0), (2, 0.5)] {
+            FlexibleTrack::sines(n, 15.6, xr, &mut out);
+            for k in 0..n {
+                let want = ((k + 1) as f64 * PI * xr / 15.6).sin();
+                assert!((out[k] - want).abs() < 1e-13, "n {n} x {xr} k {k}: {} vs {want}", out[k]);
+            }
         }
     }
 
