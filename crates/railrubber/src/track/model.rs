@@ -506,34 +506,12 @@ impl FlexibleTrack {
     }
 }
 
-impl TrackModel for FlexibleTrack {
-    fn predict(&mut self, dt: f64) {
-        self.zhai.predict(self.step, dt, &mut self.x, &mut self.v, &self.a, &self.a_prev);
-        std::mem::swap(&mut self.a, &mut self.a_prev);
-        self.step += 1;
-    }
-
-    fn set_loads(&mut self, loads: &[WheelLoad]) -> Result<()> {
-        check_loads(loads)?;
-        if loads.len() > self.load_cap {
-            return Err(Error::param("loads.len", loads.len(), format!("exceeds the capacity {} given at construction", self.load_cap)));
-        }
-        for (i, l) in loads.iter().enumerate() {
-            let xr = l.x - self.x0;
-            if !(xr > 0.0 && xr < self.len) {
-                return Err(Error::param(
-                    format!("loads[{i}].x"),
-                    l.x,
-                    format!("outside the track window [{:.3}, {:.3}] m", self.x0, self.x0 + self.len),
-                ));
-            }
-        }
-        self.loads.clear();
-        self.loads.extend_from_slice(loads);
-        Ok(())
-    }
-
-    fn evaluate(&mut self) {
+impl FlexibleTrack {
+    /// The whole evaluation, compiled twice: for the baseline target and with AVX2 + FMA
+    /// enabled (wider vectors in the mode and support loops; no fused operations are introduced
+    /// implicitly, so both give the same numbers).
+    #[inline(always)]
+    fn evaluate_body(&mut self) {
         let n = self.n;
         let ns = self.ns;
         let p = &self.p;
@@ -666,6 +644,65 @@ impl TrackModel for FlexibleTrack {
                 at[k] = self.tor_inv_m * g8[k][lane + 2] - kk[k] * xt[k] - ct[k] * vt[k];
             }
         }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn evaluate_avx2(&mut self) {
+        self.evaluate_body()
+    }
+
+    #[inline(always)]
+    fn predict_body(&mut self, dt: f64) {
+        self.zhai.predict(self.step, dt, &mut self.x, &mut self.v, &self.a, &self.a_prev);
+        std::mem::swap(&mut self.a, &mut self.a_prev);
+        self.step += 1;
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn predict_avx2(&mut self, dt: f64) {
+        self.predict_body(dt)
+    }
+}
+
+impl TrackModel for FlexibleTrack {
+    fn predict(&mut self, dt: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if kernels::has_avx2() {
+            // SAFETY: the CPU supports the enabled features (checked).
+            return unsafe { self.predict_avx2(dt) };
+        }
+        self.predict_body(dt)
+    }
+
+    fn set_loads(&mut self, loads: &[WheelLoad]) -> Result<()> {
+        check_loads(loads)?;
+        if loads.len() > self.load_cap {
+            return Err(Error::param("loads.len", loads.len(), format!("exceeds the capacity {} given at construction", self.load_cap)));
+        }
+        for (i, l) in loads.iter().enumerate() {
+            let xr = l.x - self.x0;
+            if !(xr > 0.0 && xr < self.len) {
+                return Err(Error::param(
+                    format!("loads[{i}].x"),
+                    l.x,
+                    format!("outside the track window [{:.3}, {:.3}] m", self.x0, self.x0 + self.len),
+                ));
+            }
+        }
+        self.loads.clear();
+        self.loads.extend_from_slice(loads);
+        Ok(())
+    }
+
+    fn evaluate(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if kernels::has_avx2() {
+            // SAFETY: the CPU supports the enabled features (checked).
+            return unsafe { self.evaluate_avx2() };
+        }
+        self.evaluate_body()
     }
 
     fn rail_point(&self, rail: usize, x: f64) -> RailPoint {
@@ -877,7 +914,7 @@ mod kernels {
     }
 
     #[cfg(target_arch = "x86_64")]
-    fn has_avx2() -> bool {
+    pub(super) fn has_avx2() -> bool {
         use std::sync::OnceLock;
         static HAS: OnceLock<bool> = OnceLock::new();
         *HAS.get_or_init(|| is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"))
