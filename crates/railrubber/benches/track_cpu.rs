@@ -50,7 +50,7 @@ fn main() {
             Track::Rigid(_) => unreachable!(),
         };
         let mut loads = [WheelLoad::default(); 8];
-        let steps = 40_000;
+        let steps: usize = std::env::var("STEPS").ok().and_then(|v| v.parse().ok()).unwrap_or(40_000);
         for _ in 0..steps / 10 {
             common::step(&mut t, &mut loads, &xs);
         }
