@@ -201,6 +201,8 @@ pub struct FlexibleTrack {
     f8: Vec<[f64; 8]>,
     g8: Vec<[f64; 8]>,
     sin_scratch: Vec<f64>,
+    /// Ballast shear forces between neighbouring blocks, per rail (ns + 1 each).
+    shear: Vec<f64>,
     loads: Vec<WheelLoad>,
     load_cap: usize,
     // Window shift operators (modes x modes) for sine (W) and cosine (Psi) series.
@@ -281,6 +283,7 @@ impl FlexibleTrack {
             f8: vec![[0.0; 8]; ns],
             g8: vec![[0.0; 8]; n],
             sin_scratch: vec![0.0; n],
+            shear: vec![0.0; 2 * (ns + 1)],
             loads: Vec::with_capacity(load_cap),
             load_cap,
             shift_sin: shift_matrix(n, len, sd, false),
@@ -551,15 +554,41 @@ impl FlexibleTrack {
         let (kw, cw) = (p.ballast.shear_stiffness, p.ballast.shear_damping);
         let (kf, cf) = (p.subgrade.stiffness, p.subgrade.damping);
         let acc = &mut self.a;
+        // Support DOFs as slices of known length (no bounds checks: the loops vectorise).
+        let (xs, vs) = (&x[sb..sb + 5 * ns], &v[sb..sb + 5 * ns]);
+        let (zs_x, ys_x, ph_x, zb_x) = (&xs[..ns], &xs[ns..2 * ns], &xs[2 * ns..3 * ns], [&xs[3 * ns..4 * ns], &xs[4 * ns..5 * ns]]);
+        let (zs_v, ys_v, ph_v, zb_v) = (&vs[..ns], &vs[ns..2 * ns], &vs[2 * ns..3 * ns], [&vs[3 * ns..4 * ns], &vs[4 * ns..5 * ns]]);
+        // Ballast shear between neighbouring blocks under one rail: d_i = force of block i-1 on
+        // block i's spring (d_0 = d_ns = 0); block i feels d_i - d_(i+1) (the same sums as
+        // adding the left and right neighbour terms).
+        for rail in 0..2 {
+            let d = &mut self.shear[rail * (ns + 1)..(rail + 1) * (ns + 1)];
+            let (zb, vzb) = (zb_x[rail], zb_v[rail]);
+            d[0] = 0.0;
+            d[ns] = 0.0;
+            for i in 1..ns {
+                d[i] = kw * (zb[i] - zb[i - 1]) + cw * (vzb[i] - vzb[i - 1]);
+            }
+        }
+        let (d0, d1) = self.shear.split_at(ns + 1);
+        let shear = [d0, &d1[..ns + 1]];
+        let acc_s = &mut acc[sb..sb + 5 * ns];
+        let (a_zs, rest) = acc_s.split_at_mut(ns);
+        let (a_ys, rest) = rest.split_at_mut(ns);
+        let (a_ph, a_b) = rest.split_at_mut(ns);
+        let (a_b0, a_b1) = a_b.split_at_mut(ns);
+        let r8 = &self.r8[..ns];
+        let f8 = &mut self.f8[..ns];
         for i in 0..ns {
-            let (zs, vzs) = (x[sb + i], v[sb + i]);
-            let (ys, vys) = (x[sb + ns + i], v[sb + ns + i]);
-            let (ph, vph) = (x[sb + 2 * ns + i], v[sb + 2 * ns + i]);
-            let r = self.r8[i];
+            let (zs, vzs) = (zs_x[i], zs_v[i]);
+            let (ys, vys) = (ys_x[i], ys_v[i]);
+            let (ph, vph) = (ph_x[i], ph_v[i]);
+            let r = r8[i];
             let mut fz_s = 0.0;
             let mut fy_s = 0.0;
             let mut m_s = 0.0;
             let mut f = [0.0f64; 8];
+            let mut ab = [0.0f64; 2];
             for rail in 0..2 {
                 let ysign = if rail == 0 { -a_seat } else { a_seat };
                 let zseat = zs + ysign * ph;
@@ -567,18 +596,10 @@ impl FlexibleTrack {
                 let fv = r[3 * rail] - (kpv * zseat + cpv * vseat);
                 let fl = r[3 * rail + 1] - (kph * ys + cph * vys);
                 let mt = r[3 * rail + 2] - (kpt * ph + cpt * vph);
-                let jb = sb + (3 + rail) * ns + i;
-                let (zb, vzb) = (x[jb], v[jb]);
+                let (zb, vzb) = (zb_x[rail][i], zb_v[rail][i]);
                 let fb = kb * (zseat - zb) + cb * (vseat - vzb);
-                // shear with the neighbouring blocks under the same rail
-                let mut fsh = 0.0;
-                if i > 0 {
-                    fsh += kw * (zb - x[jb - 1]) + cw * (vzb - v[jb - 1]);
-                }
-                if i + 1 < ns {
-                    fsh += kw * (zb - x[jb + 1]) + cw * (vzb - v[jb + 1]);
-                }
-                acc[jb] = (fb - kf * zb - cf * vzb - fsh) * inv_mb;
+                let fsh = shear[rail][i] - shear[rail][i + 1];
+                ab[rail] = (fb - kf * zb - cf * vzb - fsh) * inv_mb;
                 fz_s += fv - fb;
                 m_s += ysign * (fv - fb) + mt;
                 fy_s += fl;
@@ -586,10 +607,12 @@ impl FlexibleTrack {
                 f[3 * rail + 1] = fl;
                 f[3 * rail + 2] = mt;
             }
-            acc[sb + i] = fz_s * inv_ms;
-            acc[sb + ns + i] = (fy_s - ksl * ys - csl * vys) * inv_ms;
-            acc[sb + 2 * ns + i] = m_s * inv_js;
-            self.f8[i] = f;
+            a_b0[i] = ab[0];
+            a_b1[i] = ab[1];
+            a_zs[i] = fz_s * inv_ms;
+            a_ys[i] = (fy_s - ksl * ys - csl * vys) * inv_ms;
+            a_ph[i] = m_s * inv_js;
+            f8[i] = f;
         }
         // 4. Back to the modes: g_k = sum_i S_ik f_i.
         self.sines_tab.backward(&self.f8, &mut self.g8);
