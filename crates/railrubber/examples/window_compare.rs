@@ -50,6 +50,7 @@ fn main() {
         ("reference: single, 64 bays", WindowConfig { spans: Some(64), ..WindowConfig::single() }),
         ("single, 48 bays (old default)", WindowConfig::single()),
         ("auto (per bogie)", WindowConfig { groups: Grouping::Auto, ..case.track.window }),
+        ("auto (per bogie), margin 4.8 m", WindowConfig { groups: Grouping::Auto, margin: 4.8, ..case.track.window }),
     ];
     let mut runs = vec![];
     for (label, w) in layouts {

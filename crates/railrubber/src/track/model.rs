@@ -851,7 +851,7 @@ mod kernels {
         pub(super) fn new(spans: usize, n: usize) -> Self {
             let ns = spans - 1;
             let h = spans / 2; // rows 1..=h; row h is its own mirror when spans is even
-            let (no, ne) = ((n + 1) / 2, n / 2);
+            let (no, ne) = (n.div_ceil(2), n / 2);
             let s = |i: usize, k: usize| (k as f64 * std::f64::consts::PI * i as f64 / spans as f64).sin();
             let mut t = SineProducts {
                 odd: vec![0.0; h * no],
@@ -890,7 +890,7 @@ mod kernels {
 
         /// r_i = sum_k S_ik u_k.
         pub(super) fn forward(&mut self, u: &[[f64; 8]], r: &mut [[f64; 8]]) {
-            let (no, ne, h) = ((self.n + 1) / 2, self.n / 2, self.h);
+            let (no, ne, h) = (self.n.div_ceil(2), self.n / 2, self.h);
             for (m, c) in u.chunks(2).enumerate() {
                 self.in_odd[m] = c[0];
                 if c.len() == 2 {
@@ -910,7 +910,7 @@ mod kernels {
 
         /// g_k = sum_i S_ik f_i.
         pub(super) fn backward(&mut self, f: &[[f64; 8]], g: &mut [[f64; 8]]) {
-            let (no, ne, h) = ((self.n + 1) / 2, self.n / 2, self.h);
+            let (no, ne, h) = (self.n.div_ceil(2), self.n / 2, self.h);
             for j in 0..h {
                 let a = f[j];
                 match self.mirror(j) {
