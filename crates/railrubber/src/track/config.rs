@@ -57,8 +57,9 @@ impl Default for TrackConfig {
 #[serde(rename_all = "lowercase")]
 pub enum Grouping {
     /// One window per cluster of wheels: a new cluster starts where two consecutive wheels are
-    /// more than `group_gap` apart (a bogie vehicle gets one window per bogie).
+    /// more than `group_gap` apart (a bogie vehicle gets one window per bogie). Also "bogie".
     #[default]
+    #[serde(alias = "bogie")]
     Auto,
     /// One window for all wheels.
     Single,
@@ -69,7 +70,8 @@ pub enum Grouping {
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WindowConfig {
-    /// "auto" (one window per cluster of wheels) or "single" (one window for all). Default "auto".
+    /// "auto" (one window per cluster of wheels; "bogie" is the same) or "single" (one window for
+    /// all). Default "auto".
     #[serde(default)]
     pub groups: Grouping,
     /// Least gap between consecutive wheels that starts a new window (m); at least `margin`.
@@ -332,6 +334,7 @@ mod tests {
 
     #[test]
     fn bad_window_settings_name_the_key_and_value() {
+        assert_eq!(TrackConfig::from_toml("[window]\ngroups = \"bogie\"").unwrap().window.groups, Grouping::Auto);
         let e = TrackConfig::from_toml("[window]\ngroups = \"bogies\"").unwrap_err().to_string();
         assert!(e.contains("bogies") && e.contains("auto"), "{e}");
         let e = TrackConfig::from_toml("[window]\ngroup_gap = 3.0").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
