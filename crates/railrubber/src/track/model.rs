@@ -444,8 +444,8 @@ impl FlexibleTrack {
     #[inline]
     fn sines(n: usize, len: f64, xr: f64, out: &mut [f64]) {
         let th = PI * xr / len;
-        let s1 = th.sin();
-        let c2 = 2.0 * th.cos();
+        let (s1, c1) = th.sin_cos();
+        let c2 = 2.0 * c1;
         let d2 = c2 * c2 - 2.0; // 2 cos(2 theta)
         // (previous, current) of each chain: odd k from s_-1 = -s_1, even k from s_0 = 0
         let (mut op, mut o) = (-s1, s1);
@@ -735,8 +735,8 @@ impl TrackModel for FlexibleTrack {
         }
         let n = self.n;
         let th = PI * xr / self.len;
-        let s1 = th.sin();
-        let c2 = 2.0 * th.cos();
+        let (s1, c1) = th.sin_cos();
+        let c2 = 2.0 * c1;
         let (mut sp, mut s) = (0.0, s1);
         let b = self.rail_base(rail);
         let mut out = RailPoint::default();
@@ -761,8 +761,8 @@ impl TrackModel for FlexibleTrack {
         }
         let n = self.n;
         let th = PI * xr / self.len;
-        let s1 = th.sin();
-        let c2 = 2.0 * th.cos();
+        let (s1, c1) = th.sin_cos();
+        let c2 = 2.0 * c1;
         let (mut sp, mut s) = (0.0, s1);
         let (b0, b1) = (self.rail_base(0), self.rail_base(1));
         let mut out = [RailPoint::default(); 2];
