@@ -122,7 +122,7 @@ impl Sim {
             return Err(Error::param("joint", &case.joint, format!("no rubber element of that name (e.g. {})", known[..known.len().min(4)].join(", "))));
         }
         let line = Line::new(&case.line, case.cant_base)?;
-        let (xs_min, xs_max) = model
+        let (_xs_min, xs_max) = model
             .bodies
             .iter()
             .filter(|b| b.kind == BodyKind::Wheelset)
@@ -145,7 +145,8 @@ impl Sim {
             Irregularity::none()
         };
         let rail_head = if case.track.model == TrackKind::Flexible { case.track.parameters()?.rail.head_offset } else { 0.0 };
-        let track = case.track.build(case.integrator, case.start + xs_min, case.start + xs_max, 2 * model.bodies.len())?;
+        let wheel_x: Vec<f64> = model.bodies.iter().filter(|b| b.kind == BodyKind::Wheelset).map(|b| case.start + b.pos[0]).collect();
+        let track = case.track.build_for_wheels(case.integrator, &wheel_x, 2 * model.bodies.len())?;
         if let Track::Flexible(t) = &track {
             t.check_dt(case.dt)?;
         }

@@ -5,15 +5,15 @@
 //! model = "flexible"              # or "rigid"
 //! preset = "zhai-ballasted-60kg"  # or a full [track.params] table
 //! [track.window]
-//! spans = 48
-//! modes = 48
+//! groups = "auto"                 # one window per cluster of wheels; "single": one for all
 //! margin = 6.0
-//! shift_spans = 4
+//! # spans, modes, shift_spans, group_gap: optional, see WindowConfig
 //! ```
 
 use super::model::{FlexibleTrack, RailPoint, RigidTrack, TrackModel, WheelLoad};
+use super::multi::{cluster_wheels, MultiWindowTrack, GROUP_SLACK};
 use super::params::{TrackParams, WindowParams};
-use crate::error::{Error, Result};
+use crate::error::{check, Error, Result};
 use crate::integrate::Zhai;
 use serde::Deserialize;
 
@@ -37,9 +37,9 @@ pub struct TrackConfig {
     /// A complete parameter set instead of the preset.
     #[serde(default)]
     pub params: Option<TrackParams>,
-    /// Window and modes. Default 48 bays, 48 modes, margin 6 m, shift 4 bays.
+    /// Windows and modes (`[track.window]`).
     #[serde(default)]
-    pub window: WindowParams,
+    pub window: WindowConfig,
 }
 
 fn d_preset() -> String {
@@ -48,14 +48,132 @@ fn d_preset() -> String {
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { model: TrackKind::Flexible, preset: d_preset(), params: None, window: WindowParams::default() }
+        TrackConfig { model: TrackKind::Flexible, preset: d_preset(), params: None, window: WindowConfig::default() }
     }
 }
 
-/// Either track, behind one interface with static dispatch.
+/// How the wheels share track windows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Grouping {
+    /// One window per cluster of wheels: a new cluster starts where two consecutive wheels are
+    /// more than `group_gap` apart (a bogie vehicle gets one window per bogie). Also "bogie".
+    #[default]
+    #[serde(alias = "bogie")]
+    Auto,
+    /// One window for all wheels.
+    Single,
+}
+
+/// The `[track.window]` table. Each window holds its wheels plus `margin` on both sides plus
+/// one shift.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindowConfig {
+    /// "auto" (one window per cluster of wheels; "bogie" is the same) or "single" (one window for
+    /// all). Default "auto".
+    #[serde(default)]
+    pub groups: Grouping,
+    /// Least gap between consecutive wheels that starts a new window (m); at least `margin`.
+    /// Default: `margin`.
+    #[serde(default)]
+    pub group_gap: Option<f64>,
+    /// Sleeper bays per window (-). Default: 48 with groups = "single"; with "auto", each
+    /// window's wheel span + 2 margins + one shift (+ 0.05 m at inner ends), rounded up to bays.
+    #[serde(default)]
+    pub spans: Option<usize>,
+    /// Rail modes per direction in each window (-). Default: one per bay of that window.
+    #[serde(default)]
+    pub modes: Option<usize>,
+    /// Least distance from any wheel to a window end before the window moves (m). Default 6.0.
+    #[serde(default = "d_margin")]
+    pub margin: f64,
+    /// Bays a window moves by at a time (-). Default 4 with groups = "single", 1 with "auto"
+    /// (a shift costs little; a short shift keeps the window short).
+    #[serde(default)]
+    pub shift_spans: Option<usize>,
+}
+
+fn d_margin() -> f64 {
+    6.0
+}
+
+impl Default for WindowConfig {
+    fn default() -> Self {
+        WindowConfig { groups: Grouping::default(), group_gap: None, spans: None, modes: None, margin: d_margin(), shift_spans: None }
+    }
+}
+
+impl WindowConfig {
+    /// The single 48-bay window of earlier versions (margin 6 m, shift 4 bays).
+    pub fn single() -> Self {
+        WindowConfig { groups: Grouping::Single, ..Self::default() }
+    }
+
+    pub fn group_gap(&self) -> f64 {
+        self.group_gap.unwrap_or(self.margin)
+    }
+
+    fn shift(&self) -> usize {
+        self.shift_spans.unwrap_or(match self.groups {
+            Grouping::Single => 4,
+            Grouping::Auto => 1,
+        })
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        check::finite("window.margin", self.margin)?;
+        check::non_negative("window.margin", self.margin)?;
+        if let Some(g) = self.group_gap {
+            check::finite("window.group_gap", g)?;
+            if !(g > 0.0 && g >= self.margin) {
+                return Err(Error::param(
+                    "window.group_gap",
+                    g,
+                    format!("must be > 0 and at least window.margin = {} m: closer groups would feel each other's deflection more than the window ends", self.margin),
+                ));
+            }
+        }
+        // the fixed parts, checked on a representative window
+        let spans = self.spans.unwrap_or(48);
+        WindowParams { spans, modes: self.modes.unwrap_or(spans), margin: self.margin, shift_spans: self.shift() }.validate()
+    }
+
+    /// Window parameters for a group whose window must hold `span` m of wheels (bay `d` m).
+    pub fn params_for(&self, span: f64, d: f64) -> WindowParams {
+        let shift = self.shift();
+        let spans = self.spans.unwrap_or_else(|| match self.groups {
+            Grouping::Single => 48,
+            Grouping::Auto => {
+                // the window check's own sum, so an exact fit in floating point is not refused
+                let need = span + 2.0 * self.margin + shift as f64 * d;
+                let mut n = ((need / d - 1e-9).ceil() as usize).max(shift + 1).max(4);
+                if need > n as f64 * d {
+                    n += 1;
+                }
+                n
+            }
+        });
+        WindowParams { spans, modes: self.modes.unwrap_or(spans), margin: self.margin, shift_spans: shift }
+    }
+
+    /// Wheel groups, (first, last) absolute position each, for wheels at `wheels`.
+    pub fn wheel_groups(&self, wheels: &[f64]) -> Vec<(f64, f64)> {
+        match self.groups {
+            Grouping::Single => {
+                let (a, b) = wheels.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+                vec![(a, b)]
+            }
+            Grouping::Auto => cluster_wheels(wheels, self.group_gap()),
+        }
+    }
+}
+
+/// Either track, behind one interface with static dispatch. The flexible track is one or more
+/// windows (one per wheel group).
 #[derive(Debug, Clone)]
 pub enum Track {
-    Flexible(Box<FlexibleTrack>),
+    Flexible(Box<MultiWindowTrack>),
     Rigid(RigidTrack),
 }
 
@@ -74,15 +192,49 @@ impl TrackConfig {
         }
     }
 
-    /// Build the track with the window's rear end `margin` behind `x_min` (wheels between
-    /// `x_min` and `x_max`), room for `max_loads` wheel loads, integrated with `zhai`.
+    /// Build the track for one group of wheels between `x_min` and `x_max` (one window whatever
+    /// `groups` says), room for `max_loads` wheel loads, integrated with `zhai`.
     pub fn build(&self, zhai: Zhai, x_min: f64, x_max: f64, max_loads: usize) -> Result<Track> {
+        if self.model == TrackKind::Rigid {
+            return Ok(Track::Rigid(RigidTrack));
+        }
+        let d = self.parameters()?.sleeper.spacing;
+        let w = self.window.params_for(x_max - x_min, d);
+        let window = WindowConfig { groups: Grouping::Single, spans: Some(w.spans), modes: Some(w.modes), shift_spans: Some(w.shift_spans), ..self.window };
+        TrackConfig { window, ..self.clone() }.build_for_wheels(zhai, &[x_min, x_max], max_loads)
+    }
+
+    /// Build the track for wheels at absolute positions `wheels` (any order): one window per wheel
+    /// group (`window.groups`), each with its rear end `margin` behind its group; room for
+    /// `max_loads` wheel loads in each window.
+    pub fn build_for_wheels(&self, zhai: Zhai, wheels: &[f64], max_loads: usize) -> Result<Track> {
         match self.model {
             TrackKind::Rigid => Ok(Track::Rigid(RigidTrack)),
             TrackKind::Flexible => {
-                let mut t = FlexibleTrack::new(self.parameters()?, self.window, zhai, x_min - self.window.margin, max_loads)?;
-                t.place(x_min, x_max)?;
-                Ok(Track::Flexible(Box::new(t)))
+                self.window.validate()?;
+                if wheels.is_empty() || wheels.iter().any(|x| !x.is_finite()) {
+                    return Err(Error::param("wheels", format!("{wheels:?}"), "need at least one wheel, at finite positions"));
+                }
+                let p = self.parameters()?;
+                let d = p.sleeper.spacing;
+                let groups = self.window.wheel_groups(wheels);
+                if groups.len() == 1 {
+                    let (x_min, x_max) = groups[0];
+                    let w = self.window.params_for(x_max - x_min, d);
+                    let mut t = FlexibleTrack::new(p, w, zhai, x_min - w.margin, max_loads)?;
+                    t.place(x_min, x_max)?;
+                    return Ok(Track::Flexible(Box::new(MultiWindowTrack::single(t, x_min, max_loads))));
+                }
+                let last = groups.len() - 1;
+                let spec: Vec<(WindowParams, f64, f64)> = groups
+                    .iter()
+                    .enumerate()
+                    .map(|(g, &(lo, hi))| {
+                        let slack = GROUP_SLACK * ((g > 0) as u8 + (g < last) as u8) as f64;
+                        (self.window.params_for(hi - lo + slack, d), lo, hi)
+                    })
+                    .collect();
+                Ok(Track::Flexible(Box::new(MultiWindowTrack::new(&p, &spec, zhai, max_loads)?)))
             }
         }
     }
@@ -150,5 +302,50 @@ mod tests {
         assert!(e.contains("slab"), "{e}");
         let e = TrackConfig::from_toml("preset = \"nope\"").unwrap().build(Zhai::default(), 0.0, 1.0, 8).unwrap_err().to_string();
         assert!(e.contains("nope"), "{e}");
+    }
+
+    /// The preset Bo-Bo's wheels (two per axle), rear axle at 20 m.
+    fn bobo() -> Vec<f64> {
+        [20.0, 22.8, 30.4, 33.2].iter().flat_map(|&x| [x, x]).collect()
+    }
+
+    fn layout(t: &Track) -> Vec<(usize, usize, usize)> {
+        match t {
+            Track::Flexible(m) => m.windows().iter().map(|w| (w.window().spans, w.window().modes, w.window().shift_spans)).collect(),
+            Track::Rigid(_) => vec![],
+        }
+    }
+
+    #[test]
+    fn default_layout_is_one_window_per_bogie() {
+        let t = TrackConfig::default().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap();
+        // 2.8 m wheelbase + 0.05 m slack + 2 x 6 m + one 0.6 m shift = 15.45 m -> 26 bays
+        assert_eq!(layout(&t), vec![(26, 26, 1), (26, 26, 1)]);
+        let single = TrackConfig { window: WindowConfig::single(), ..TrackConfig::default() };
+        assert_eq!(layout(&single.build_for_wheels(Zhai::default(), &bobo(), 8).unwrap()), vec![(48, 48, 4)]);
+        // a gap above group_gap splits, below it does not
+        let wide = TrackConfig::from_toml("[window]\ngroup_gap = 8.0").unwrap();
+        assert_eq!(layout(&wide.build_for_wheels(Zhai::default(), &bobo(), 8).unwrap()).len(), 1);
+        let given = TrackConfig::from_toml("[window]\nspans = 30\nmodes = 60").unwrap();
+        assert_eq!(layout(&given.build_for_wheels(Zhai::default(), &bobo(), 8).unwrap()), vec![(30, 60, 1), (30, 60, 1)]);
+        // the single-group build derives its spans the same way
+        assert_eq!(layout(&TrackConfig::default().build(Zhai::default(), 0.0, 13.2, 8).unwrap()), vec![(43, 43, 1)]);
+    }
+
+    #[test]
+    fn bad_window_settings_name_the_key_and_value() {
+        assert_eq!(TrackConfig::from_toml("[window]\ngroups = \"bogie\"").unwrap().window.groups, Grouping::Auto);
+        let e = TrackConfig::from_toml("[window]\ngroups = \"bogies\"").unwrap_err().to_string();
+        assert!(e.contains("bogies") && e.contains("auto"), "{e}");
+        let e = TrackConfig::from_toml("[window]\ngroup_gap = 3.0").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.group_gap") && e.contains('3') && e.contains("window.margin"), "{e}");
+        let e = TrackConfig::from_toml("[window]\nspans = 20").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.spans") && e.contains("20") && e.contains("group 0"), "{e}");
+        let e = TrackConfig::from_toml("[window]\nshift_spans = 0").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.shift_spans") && e.contains('0'), "{e}");
+        let e = TrackConfig::from_toml("[window]\nmargin = -1.0").unwrap().build_for_wheels(Zhai::default(), &bobo(), 8).unwrap_err().to_string();
+        assert!(e.contains("window.margin") && e.contains("-1"), "{e}");
+        let e = TrackConfig::from_toml("[window]\ngroup = \"auto\"").unwrap_err().to_string();
+        assert!(e.contains("group"), "{e}");
     }
 }

@@ -77,7 +77,7 @@ impl TrackModel for RigidTrack {
     }
 }
 
-fn check_loads(loads: &[WheelLoad]) -> Result<()> {
+pub(super) fn check_loads(loads: &[WheelLoad]) -> Result<()> {
     for (i, l) in loads.iter().enumerate() {
         if l.rail > 1 {
             return Err(Error::param(format!("loads[{i}].rail"), l.rail, "must be 0 (left) or 1 (right)"));
@@ -188,8 +188,8 @@ pub struct FlexibleTrack {
     v: Vec<f64>,
     a: Vec<f64>,
     a_prev: Vec<f64>,
-    /// sin(beta_k x_i), row i (support), column k (mode).
-    s_tab: Vec<f64>,
+    /// The products with the table sin(beta_k x_i) (supports <- modes and back).
+    sines_tab: kernels::SineProducts,
     vert: Bending,
     lat: Bending,
     tor_kk: Vec<f64>,
@@ -201,6 +201,8 @@ pub struct FlexibleTrack {
     f8: Vec<[f64; 8]>,
     g8: Vec<[f64; 8]>,
     sin_scratch: Vec<f64>,
+    /// Ballast shear forces between neighbouring blocks, per rail (ns + 1 each).
+    shear: Vec<f64>,
     loads: Vec<WheelLoad>,
     load_cap: usize,
     // Window shift operators (modes x modes) for sine (W) and cosine (Psi) series.
@@ -257,13 +259,6 @@ impl FlexibleTrack {
             tor_kk[k] = gk * beta * beta / rho_i0;
             tor_c[k] = 2.0 * r.modal_damping_ratio * tor_kk[k].sqrt();
         }
-        let mut s_tab = vec![0.0; ns * n];
-        for i in 0..ns {
-            let xi = (i + 1) as f64 * d;
-            for k in 0..n {
-                s_tab[i * n + k] = ((k + 1) as f64 * PI * xi / len).sin();
-            }
-        }
         let ndof = 2 * RAIL_BLOCKS * n + 5 * ns;
         let sd = w.shift_spans as f64 * d;
         let mut t = FlexibleTrack {
@@ -277,7 +272,7 @@ impl FlexibleTrack {
             v: vec![0.0; ndof],
             a: vec![0.0; ndof],
             a_prev: vec![0.0; ndof],
-            s_tab,
+            sines_tab: kernels::SineProducts::new(w.spans, n),
             vert,
             lat,
             tor_kk,
@@ -288,6 +283,7 @@ impl FlexibleTrack {
             f8: vec![[0.0; 8]; ns],
             g8: vec![[0.0; 8]; n],
             sin_scratch: vec![0.0; n],
+            shear: vec![0.0; 2 * (ns + 1)],
             loads: Vec::with_capacity(load_cap),
             load_cap,
             shift_sin: shift_matrix(n, len, sd, false),
@@ -443,18 +439,29 @@ impl FlexibleTrack {
         self.shifts += 1;
     }
 
-    /// Fill `sin_scratch` with sin(beta_k xr), k = 1..n, by the Chebyshev recurrence.
+    /// Fill `out[..n]` with sin(beta_k xr), k = 1..n, by the Chebyshev recurrence in steps of
+    /// 2 theta on the odd and even k (two independent chains: half the latency of one).
     #[inline]
     fn sines(n: usize, len: f64, xr: f64, out: &mut [f64]) {
         let th = PI * xr / len;
-        let s1 = th.sin();
-        let c2 = 2.0 * th.cos();
-        let (mut sp, mut s) = (0.0, s1);
-        for o in out.iter_mut().take(n) {
-            *o = s;
-            let nx = c2 * s - sp;
-            sp = s;
-            s = nx;
+        let (s1, c1) = th.sin_cos();
+        let c2 = 2.0 * c1;
+        let d2 = c2 * c2 - 2.0; // 2 cos(2 theta)
+        // (previous, current) of each chain: odd k from s_-1 = -s_1, even k from s_0 = 0
+        let (mut op, mut o) = (-s1, s1);
+        let (mut ep, mut e) = (0.0, c2 * s1);
+        let mut pairs = out[..n].chunks_exact_mut(2);
+        for c in &mut pairs {
+            c[0] = o;
+            c[1] = e;
+            let (no, ne) = (d2 * o - op, d2 * e - ep);
+            op = o;
+            o = no;
+            ep = e;
+            e = ne;
+        }
+        if let [last] = pairs.into_remainder() {
+            *last = o;
         }
     }
 
@@ -502,11 +509,194 @@ impl FlexibleTrack {
     }
 }
 
-impl TrackModel for FlexibleTrack {
-    fn predict(&mut self, dt: f64) {
+impl FlexibleTrack {
+    /// The whole evaluation, compiled twice: for the baseline target and with AVX2 + FMA
+    /// enabled (wider vectors in the mode and support loops; no fused operations are introduced
+    /// implicitly, so both give the same numbers).
+    #[inline(always)]
+    fn evaluate_body(&mut self) {
+        let n = self.n;
+        let ns = self.ns;
+        let p = &self.p;
+        let (kpv, cpv) = (p.pad.vertical_stiffness, p.pad.vertical_damping);
+        let (kph, cph) = (p.pad.lateral_stiffness, p.pad.lateral_damping);
+        let (kpt, cpt) = (p.pad.torsional_stiffness, p.pad.torsional_damping);
+        let hf = p.rail.foot_offset;
+        let x = &self.x;
+        let v = &self.v;
+        // 1. Pad-side combinations of modal coordinates: k q + c q' per mode and lane.
+        for rail in 0..2 {
+            let b = rail * RAIL_BLOCKS * n;
+            let lane = 3 * rail;
+            // slices of known length n: no bounds checks in the loop
+            let (xv, vvs) = (&x[b..b + n], &v[b..b + n]);
+            let (xl, vls) = (&x[b + 2 * n..b + 3 * n], &v[b + 2 * n..b + 3 * n]);
+            let (xt, vts) = (&x[b + 4 * n..b + 5 * n], &v[b + 4 * n..b + 5 * n]);
+            let u8s = &mut self.u8[..n];
+            for k in 0..n {
+                let (wv, vv) = (xv[k], vvs[k]);
+                let (wl, vl) = (xl[k], vls[k]);
+                let (th, vt) = (xt[k], vts[k]);
+                let u = &mut u8s[k];
+                u[lane] = kpv * wv + cpv * vv;
+                u[lane + 1] = kph * (wl - hf * th) + cph * (vl - hf * vt);
+                u[lane + 2] = kpt * th + cpt * vt;
+            }
+        }
+        // 2. To the supports: r_i = sum_k S_ik u_k (8 lanes at once).
+        self.sines_tab.forward(&self.u8, &mut self.r8);
+        // 3. Pad forces, sleepers, ballast.
+        let sb = 2 * RAIL_BLOCKS * n;
+        let a_seat = p.sleeper.rail_seat_half_distance;
+        let (inv_ms, inv_js) = (1.0 / p.sleeper.mass, 1.0 / p.sleeper.roll_inertia);
+        let (ksl, csl) = (p.sleeper.lateral_stiffness, p.sleeper.lateral_damping);
+        let (kb, cb, inv_mb) = (p.ballast.stiffness, p.ballast.damping, 1.0 / p.ballast.mass);
+        let (kw, cw) = (p.ballast.shear_stiffness, p.ballast.shear_damping);
+        let (kf, cf) = (p.subgrade.stiffness, p.subgrade.damping);
+        let acc = &mut self.a;
+        // Support DOFs as slices of known length (no bounds checks: the loops vectorise).
+        let (xs, vs) = (&x[sb..sb + 5 * ns], &v[sb..sb + 5 * ns]);
+        let (zs_x, ys_x, ph_x, zb_x) = (&xs[..ns], &xs[ns..2 * ns], &xs[2 * ns..3 * ns], [&xs[3 * ns..4 * ns], &xs[4 * ns..5 * ns]]);
+        let (zs_v, ys_v, ph_v, zb_v) = (&vs[..ns], &vs[ns..2 * ns], &vs[2 * ns..3 * ns], [&vs[3 * ns..4 * ns], &vs[4 * ns..5 * ns]]);
+        // Ballast shear between neighbouring blocks under one rail: d_i = force of block i-1 on
+        // block i's spring (d_0 = d_ns = 0); block i feels d_i - d_(i+1) (the same sums as
+        // adding the left and right neighbour terms).
+        for rail in 0..2 {
+            let d = &mut self.shear[rail * (ns + 1)..(rail + 1) * (ns + 1)];
+            let (zb, vzb) = (zb_x[rail], zb_v[rail]);
+            d[0] = 0.0;
+            d[ns] = 0.0;
+            for i in 1..ns {
+                d[i] = kw * (zb[i] - zb[i - 1]) + cw * (vzb[i] - vzb[i - 1]);
+            }
+        }
+        let (d0, d1) = self.shear.split_at(ns + 1);
+        let shear = [d0, &d1[..ns + 1]];
+        let acc_s = &mut acc[sb..sb + 5 * ns];
+        let (a_zs, rest) = acc_s.split_at_mut(ns);
+        let (a_ys, rest) = rest.split_at_mut(ns);
+        let (a_ph, a_b) = rest.split_at_mut(ns);
+        let (a_b0, a_b1) = a_b.split_at_mut(ns);
+        let r8 = &self.r8[..ns];
+        let f8 = &mut self.f8[..ns];
+        for i in 0..ns {
+            let (zs, vzs) = (zs_x[i], zs_v[i]);
+            let (ys, vys) = (ys_x[i], ys_v[i]);
+            let (ph, vph) = (ph_x[i], ph_v[i]);
+            let r = r8[i];
+            let mut fz_s = 0.0;
+            let mut fy_s = 0.0;
+            let mut m_s = 0.0;
+            let mut f = [0.0f64; 8];
+            let mut ab = [0.0f64; 2];
+            for rail in 0..2 {
+                let ysign = if rail == 0 { -a_seat } else { a_seat };
+                let zseat = zs + ysign * ph;
+                let vseat = vzs + ysign * vph;
+                let fv = r[3 * rail] - (kpv * zseat + cpv * vseat);
+                let fl = r[3 * rail + 1] - (kph * ys + cph * vys);
+                let mt = r[3 * rail + 2] - (kpt * ph + cpt * vph);
+                let (zb, vzb) = (zb_x[rail][i], zb_v[rail][i]);
+                let fb = kb * (zseat - zb) + cb * (vseat - vzb);
+                let fsh = shear[rail][i] - shear[rail][i + 1];
+                ab[rail] = (fb - kf * zb - cf * vzb - fsh) * inv_mb;
+                fz_s += fv - fb;
+                m_s += ysign * (fv - fb) + mt;
+                fy_s += fl;
+                f[3 * rail] = fv;
+                f[3 * rail + 1] = fl;
+                f[3 * rail + 2] = mt;
+            }
+            a_b0[i] = ab[0];
+            a_b1[i] = ab[1];
+            a_zs[i] = fz_s * inv_ms;
+            a_ys[i] = (fy_s - ksl * ys - csl * vys) * inv_ms;
+            a_ph[i] = m_s * inv_js;
+            f8[i] = f;
+        }
+        // 4. Back to the modes: g_k = sum_i S_ik f_i.
+        self.sines_tab.backward(&self.f8, &mut self.g8);
+        // 5. Modal forces per unit length (2/L) sum F sin, wheel loads added in the same lanes.
+        let scale = 2.0 / self.len;
+        for g in self.g8.iter_mut() {
+            for rail in 0..2 {
+                let l = 3 * rail;
+                let (gv, gl, gt) = (g[l], g[l + 1], g[l + 2]);
+                g[l] = -scale * gv;
+                g[l + 1] = -scale * gl;
+                g[l + 2] = scale * (hf * gl - gt);
+            }
+        }
+        let mut x_sines = f64::NAN;
+        for ld in self.loads.iter() {
+            // the two wheels of a wheelset share x, and so the sines
+            if ld.x != x_sines {
+                Self::sines(n, self.len, ld.x - self.x0, &mut self.sin_scratch);
+                x_sines = ld.x;
+            }
+            let l = 3 * ld.rail;
+            for (s, g) in self.sin_scratch.iter().zip(self.g8.iter_mut()) {
+                g[l] += scale * s * ld.fz;
+                g[l + 1] += scale * s * ld.fy;
+                g[l + 2] += scale * s * ld.mx;
+            }
+        }
+        // 6. Modal accelerations.
+        for rail in 0..2 {
+            let b = rail * RAIL_BLOCKS * n;
+            let lane = 3 * rail;
+            for (blk, bend) in [(0usize, &self.vert), (2usize, &self.lat)] {
+                let o = b + blk * n;
+                let op = o + n;
+                let q = if blk == 0 { lane } else { lane + 1 };
+                // slices of known length n: no bounds checks in the loop
+                let (xw, vw, xp, vp) = (&x[o..o + n], &v[o..o + n], &x[op..op + n], &v[op..op + n]);
+                let (ww, wp, cw, pw, pp, cp) = (&bend.ww[..n], &bend.wp[..n], &bend.cw[..n], &bend.pw[..n], &bend.pp[..n], &bend.cp[..n]);
+                let g8 = &self.g8[..n];
+                let (aw, ap) = acc[o..o + 2 * n].split_at_mut(n);
+                for k in 0..n {
+                    let (wk, vk, pk) = (xw[k], vw[k], xp[k]);
+                    aw[k] = bend.inv_m * g8[k][q] - ww[k] * wk + wp[k] * pk - cw[k] * vk;
+                    ap[k] = if bend.timoshenko { pw[k] * wk - pp[k] * pk - cp[k] * vp[k] } else { 0.0 };
+                }
+            }
+            let o = b + 4 * n;
+            let (xt, vt, kk, ct, g8) = (&x[o..o + n], &v[o..o + n], &self.tor_kk[..n], &self.tor_c[..n], &self.g8[..n]);
+            let at = &mut acc[o..o + n];
+            for k in 0..n {
+                at[k] = self.tor_inv_m * g8[k][lane + 2] - kk[k] * xt[k] - ct[k] * vt[k];
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn evaluate_avx2(&mut self) {
+        self.evaluate_body()
+    }
+
+    #[inline(always)]
+    fn predict_body(&mut self, dt: f64) {
         self.zhai.predict(self.step, dt, &mut self.x, &mut self.v, &self.a, &self.a_prev);
         std::mem::swap(&mut self.a, &mut self.a_prev);
         self.step += 1;
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn predict_avx2(&mut self, dt: f64) {
+        self.predict_body(dt)
+    }
+}
+
+impl TrackModel for FlexibleTrack {
+    fn predict(&mut self, dt: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if kernels::has_avx2() {
+            // SAFETY: the CPU supports the enabled features (checked).
+            return unsafe { self.predict_avx2(dt) };
+        }
+        self.predict_body(dt)
     }
 
     fn set_loads(&mut self, loads: &[WheelLoad]) -> Result<()> {
@@ -530,121 +720,12 @@ impl TrackModel for FlexibleTrack {
     }
 
     fn evaluate(&mut self) {
-        let n = self.n;
-        let ns = self.ns;
-        let p = &self.p;
-        let (kpv, cpv) = (p.pad.vertical_stiffness, p.pad.vertical_damping);
-        let (kph, cph) = (p.pad.lateral_stiffness, p.pad.lateral_damping);
-        let (kpt, cpt) = (p.pad.torsional_stiffness, p.pad.torsional_damping);
-        let hf = p.rail.foot_offset;
-        let x = &self.x;
-        let v = &self.v;
-        // 1. Pad-side combinations of modal coordinates: k q + c q' per mode and lane.
-        for rail in 0..2 {
-            let b = rail * RAIL_BLOCKS * n;
-            let lane = 3 * rail;
-            for k in 0..n {
-                let (wv, vv) = (x[b + k], v[b + k]);
-                let (wl, vl) = (x[b + 2 * n + k], v[b + 2 * n + k]);
-                let (th, vt) = (x[b + 4 * n + k], v[b + 4 * n + k]);
-                let u = &mut self.u8[k];
-                u[lane] = kpv * wv + cpv * vv;
-                u[lane + 1] = kph * (wl - hf * th) + cph * (vl - hf * vt);
-                u[lane + 2] = kpt * th + cpt * vt;
-            }
+        #[cfg(target_arch = "x86_64")]
+        if kernels::has_avx2() {
+            // SAFETY: the CPU supports the enabled features (checked).
+            return unsafe { self.evaluate_avx2() };
         }
-        // 2. To the supports: r_i = sum_k S_ik u_k (8 lanes at once).
-        kernels::forward(&self.s_tab, &self.u8, &mut self.r8, n);
-        // 3. Pad forces, sleepers, ballast.
-        let sb = 2 * RAIL_BLOCKS * n;
-        let a_seat = p.sleeper.rail_seat_half_distance;
-        let (ms, js) = (p.sleeper.mass, p.sleeper.roll_inertia);
-        let (ksl, csl) = (p.sleeper.lateral_stiffness, p.sleeper.lateral_damping);
-        let (kb, cb, mb) = (p.ballast.stiffness, p.ballast.damping, p.ballast.mass);
-        let (kw, cw) = (p.ballast.shear_stiffness, p.ballast.shear_damping);
-        let (kf, cf) = (p.subgrade.stiffness, p.subgrade.damping);
-        let acc = &mut self.a;
-        for i in 0..ns {
-            let (zs, vzs) = (x[sb + i], v[sb + i]);
-            let (ys, vys) = (x[sb + ns + i], v[sb + ns + i]);
-            let (ph, vph) = (x[sb + 2 * ns + i], v[sb + 2 * ns + i]);
-            let r = self.r8[i];
-            let mut fz_s = 0.0;
-            let mut fy_s = 0.0;
-            let mut m_s = 0.0;
-            let mut f = [0.0f64; 8];
-            for rail in 0..2 {
-                let ysign = if rail == 0 { -a_seat } else { a_seat };
-                let zseat = zs + ysign * ph;
-                let vseat = vzs + ysign * vph;
-                let fv = r[3 * rail] - (kpv * zseat + cpv * vseat);
-                let fl = r[3 * rail + 1] - (kph * ys + cph * vys);
-                let mt = r[3 * rail + 2] - (kpt * ph + cpt * vph);
-                let jb = sb + (3 + rail) * ns + i;
-                let (zb, vzb) = (x[jb], v[jb]);
-                let fb = kb * (zseat - zb) + cb * (vseat - vzb);
-                // shear with the neighbouring blocks under the same rail
-                let mut fsh = 0.0;
-                if i > 0 {
-                    fsh += kw * (zb - x[jb - 1]) + cw * (vzb - v[jb - 1]);
-                }
-                if i + 1 < ns {
-                    fsh += kw * (zb - x[jb + 1]) + cw * (vzb - v[jb + 1]);
-                }
-                acc[jb] = (fb - kf * zb - cf * vzb - fsh) / mb;
-                fz_s += fv - fb;
-                m_s += ysign * (fv - fb) + mt;
-                fy_s += fl;
-                f[3 * rail] = fv;
-                f[3 * rail + 1] = fl;
-                f[3 * rail + 2] = mt;
-            }
-            acc[sb + i] = fz_s / ms;
-            acc[sb + ns + i] = (fy_s - ksl * ys - csl * vys) / ms;
-            acc[sb + 2 * ns + i] = m_s / js;
-            self.f8[i] = f;
-        }
-        // 4. Back to the modes: g_k = sum_i S_ik f_i.
-        kernels::backward(&self.s_tab, &self.f8, &mut self.g8, n);
-        // 5. Modal forces per unit length (2/L) sum F sin, wheel loads added in the same lanes.
-        let scale = 2.0 / self.len;
-        for g in self.g8.iter_mut() {
-            for rail in 0..2 {
-                let l = 3 * rail;
-                let (gv, gl, gt) = (g[l], g[l + 1], g[l + 2]);
-                g[l] = -scale * gv;
-                g[l + 1] = -scale * gl;
-                g[l + 2] = scale * (hf * gl - gt);
-            }
-        }
-        for ld in self.loads.iter() {
-            Self::sines(n, self.len, ld.x - self.x0, &mut self.sin_scratch);
-            let l = 3 * ld.rail;
-            for (s, g) in self.sin_scratch.iter().zip(self.g8.iter_mut()) {
-                g[l] += scale * s * ld.fz;
-                g[l + 1] += scale * s * ld.fy;
-                g[l + 2] += scale * s * ld.mx;
-            }
-        }
-        // 6. Modal accelerations.
-        for rail in 0..2 {
-            let b = rail * RAIL_BLOCKS * n;
-            let lane = 3 * rail;
-            for (blk, bend) in [(0usize, &self.vert), (2usize, &self.lat)] {
-                let o = b + blk * n;
-                let op = o + n;
-                let q = if blk == 0 { lane } else { lane + 1 };
-                for k in 0..n {
-                    let (wk, vk, pk) = (x[o + k], v[o + k], x[op + k]);
-                    acc[o + k] = bend.inv_m * self.g8[k][q] - bend.ww[k] * wk + bend.wp[k] * pk - bend.cw[k] * vk;
-                    acc[op + k] = if bend.timoshenko { bend.pw[k] * wk - bend.pp[k] * pk - bend.cp[k] * v[op + k] } else { 0.0 };
-                }
-            }
-            let o = b + 4 * n;
-            for k in 0..n {
-                acc[o + k] = self.tor_inv_m * self.g8[k][lane + 2] - self.tor_kk[k] * x[o + k] - self.tor_c[k] * v[o + k];
-            }
-        }
+        self.evaluate_body()
     }
 
     fn rail_point(&self, rail: usize, x: f64) -> RailPoint {
@@ -654,8 +735,8 @@ impl TrackModel for FlexibleTrack {
         }
         let n = self.n;
         let th = PI * xr / self.len;
-        let s1 = th.sin();
-        let c2 = 2.0 * th.cos();
+        let (s1, c1) = th.sin_cos();
+        let c2 = 2.0 * c1;
         let (mut sp, mut s) = (0.0, s1);
         let b = self.rail_base(rail);
         let mut out = RailPoint::default();
@@ -680,8 +761,8 @@ impl TrackModel for FlexibleTrack {
         }
         let n = self.n;
         let th = PI * xr / self.len;
-        let s1 = th.sin();
-        let c2 = 2.0 * th.cos();
+        let (s1, c1) = th.sin_cos();
+        let c2 = 2.0 * c1;
         let (mut sp, mut s) = (0.0, s1);
         let (b0, b1) = (self.rail_base(0), self.rail_base(1));
         let mut out = [RailPoint::default(); 2];
@@ -718,13 +799,14 @@ impl TrackModel for FlexibleTrack {
 /// is built for the baseline x86-64 target; the products are most of the step's cost).
 mod kernels {
     macro_rules! bodies {
-        ($fwd:ident, $bwd:ident, $fma:expr) => {
+        ($fwd:ident, $fma:expr) => {
+            /// out_i = sum_k table[i, k] in_k (row length `n`), 8 lanes.
             #[inline(always)]
-            fn $fwd(s_tab: &[f64], u8: &[[f64; 8]], r8: &mut [[f64; 8]], n: usize) {
-                for (i, r) in r8.iter_mut().enumerate() {
-                    let row = &s_tab[i * n..(i + 1) * n];
+            fn $fwd(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
+                for (i, r) in out.iter_mut().enumerate() {
+                    let row = &table[i * n..(i + 1) * n];
                     let mut acc = [0.0f64; 8];
-                    for (s, u) in row.iter().zip(u8.iter()) {
+                    for (s, u) in row.iter().zip(input.iter()) {
                         for c in 0..8 {
                             acc[c] = $fma(*s, u[c], acc[c]);
                         }
@@ -732,58 +814,142 @@ mod kernels {
                     *r = acc;
                 }
             }
-            #[inline(always)]
-            fn $bwd(s_tab: &[f64], f8: &[[f64; 8]], g8: &mut [[f64; 8]], n: usize) {
-                g8.iter_mut().for_each(|g| *g = [0.0; 8]);
-                for (i, f) in f8.iter().enumerate() {
-                    let row = &s_tab[i * n..(i + 1) * n];
-                    for (s, g) in row.iter().zip(g8.iter_mut()) {
-                        for c in 0..8 {
-                            g[c] = $fma(*s, f[c], g[c]);
-                        }
+        };
+    }
+    bodies!(fwd_plain, |a: f64, b: f64, c: f64| a * b + c);
+    #[cfg(target_arch = "x86_64")]
+    bodies!(fwd_fused, |a: f64, b: f64, c: f64| a.mul_add(b, c));
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn fwd_avx2(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
+        fwd_fused(table, input, out, n)
+    }
+
+    /// Products with S_ik = sin(pi k i / N) (supports i = 1..N-1, modes k = 1..n) at half the
+    /// cost of the dense ones: row N - i equals row i times (-1)^(k+1), so with the odd-k and
+    /// even-k parts O_i, E_i of row i, r_i = O_i + E_i and r_(N-i) = O_i - E_i; backwards, odd
+    /// modes see f_i + f_(N-i) and even modes f_i - f_(N-i) (rows i <= N/2 only).
+    #[derive(Debug, Clone)]
+    pub(super) struct SineProducts {
+        /// Half rows (i = 1..h, the middle row N/2 included when N is even): odd and even modes.
+        odd: Vec<f64>,
+        even: Vec<f64>,
+        /// The same, transposed (row = mode).
+        odd_t: Vec<f64>,
+        even_t: Vec<f64>,
+        n: usize,
+        ns: usize,
+        h: usize,
+        in_odd: Vec<[f64; 8]>,
+        in_even: Vec<[f64; 8]>,
+        out_odd: Vec<[f64; 8]>,
+        out_even: Vec<[f64; 8]>,
+    }
+
+    impl SineProducts {
+        pub(super) fn new(spans: usize, n: usize) -> Self {
+            let ns = spans - 1;
+            let h = spans / 2; // rows 1..=h; row h is its own mirror when spans is even
+            let (no, ne) = (n.div_ceil(2), n / 2);
+            let s = |i: usize, k: usize| (k as f64 * std::f64::consts::PI * i as f64 / spans as f64).sin();
+            let mut t = SineProducts {
+                odd: vec![0.0; h * no],
+                even: vec![0.0; h * ne],
+                odd_t: vec![0.0; h * no],
+                even_t: vec![0.0; h * ne],
+                n,
+                ns,
+                h,
+                in_odd: vec![[0.0; 8]; no.max(h)],
+                in_even: vec![[0.0; 8]; ne.max(h)],
+                out_odd: vec![[0.0; 8]; no.max(h)],
+                out_even: vec![[0.0; 8]; ne.max(h)],
+            };
+            for j in 0..h {
+                for m in 0..no {
+                    let v = s(j + 1, 2 * m + 1);
+                    t.odd[j * no + m] = v;
+                    t.odd_t[m * h + j] = v;
+                }
+                for m in 0..ne {
+                    let v = s(j + 1, 2 * m + 2);
+                    t.even[j * ne + m] = v;
+                    t.even_t[m * h + j] = v;
+                }
+            }
+            t
+        }
+
+        /// Mirror support index (0-based) of half row j, or None for the middle row.
+        #[inline]
+        fn mirror(&self, j: usize) -> Option<usize> {
+            let m = self.ns - 1 - j;
+            (m != j).then_some(m)
+        }
+
+        /// r_i = sum_k S_ik u_k.
+        pub(super) fn forward(&mut self, u: &[[f64; 8]], r: &mut [[f64; 8]]) {
+            let (no, ne, h) = (self.n.div_ceil(2), self.n / 2, self.h);
+            for (m, c) in u.chunks(2).enumerate() {
+                self.in_odd[m] = c[0];
+                if c.len() == 2 {
+                    self.in_even[m] = c[1];
+                }
+            }
+            forward(&self.odd, &self.in_odd[..no], &mut self.out_odd[..h], no);
+            forward(&self.even, &self.in_even[..ne], &mut self.out_even[..h], ne);
+            for j in 0..h {
+                let (o, e) = (self.out_odd[j], self.out_even[j]);
+                r[j] = std::array::from_fn(|c| o[c] + e[c]);
+                if let Some(m) = self.mirror(j) {
+                    r[m] = std::array::from_fn(|c| o[c] - e[c]);
+                }
+            }
+        }
+
+        /// g_k = sum_i S_ik f_i.
+        pub(super) fn backward(&mut self, f: &[[f64; 8]], g: &mut [[f64; 8]]) {
+            let (no, ne, h) = (self.n.div_ceil(2), self.n / 2, self.h);
+            for j in 0..h {
+                let a = f[j];
+                match self.mirror(j) {
+                    Some(m) => {
+                        let b = f[m];
+                        self.in_odd[j] = std::array::from_fn(|c| a[c] + b[c]);
+                        self.in_even[j] = std::array::from_fn(|c| a[c] - b[c]);
+                    }
+                    None => {
+                        self.in_odd[j] = a;
+                        self.in_even[j] = a;
                     }
                 }
             }
-        };
-    }
-    bodies!(fwd_plain, bwd_plain, |a: f64, b: f64, c: f64| a * b + c);
-    #[cfg(target_arch = "x86_64")]
-    bodies!(fwd_fused, bwd_fused, |a: f64, b: f64, c: f64| a.mul_add(b, c));
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn fwd_avx2(s_tab: &[f64], u8: &[[f64; 8]], r8: &mut [[f64; 8]], n: usize) {
-        fwd_fused(s_tab, u8, r8, n)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn bwd_avx2(s_tab: &[f64], f8: &[[f64; 8]], g8: &mut [[f64; 8]], n: usize) {
-        bwd_fused(s_tab, f8, g8, n)
+            forward(&self.odd_t, &self.in_odd[..h], &mut self.out_odd[..no], h);
+            forward(&self.even_t, &self.in_even[..h], &mut self.out_even[..ne], h);
+            for (m, c) in g.chunks_mut(2).enumerate() {
+                c[0] = self.out_odd[m];
+                if c.len() == 2 {
+                    c[1] = self.out_even[m];
+                }
+            }
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
-    fn has_avx2() -> bool {
+    pub(super) fn has_avx2() -> bool {
         use std::sync::OnceLock;
         static HAS: OnceLock<bool> = OnceLock::new();
         *HAS.get_or_init(|| is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"))
     }
 
-    pub(super) fn forward(s_tab: &[f64], u8: &[[f64; 8]], r8: &mut [[f64; 8]], n: usize) {
+    fn forward(table: &[f64], input: &[[f64; 8]], out: &mut [[f64; 8]], n: usize) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU supports the enabled features (checked above).
-            return unsafe { fwd_avx2(s_tab, u8, r8, n) };
+            return unsafe { fwd_avx2(table, input, out, n) };
         }
-        fwd_plain(s_tab, u8, r8, n)
-    }
-
-    pub(super) fn backward(s_tab: &[f64], f8: &[[f64; 8]], g8: &mut [[f64; 8]], n: usize) {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
-            // SAFETY: as above.
-            return unsafe { bwd_avx2(s_tab, f8, g8, n) };
-        }
-        bwd_plain(s_tab, f8, g8, n)
+        fwd_plain(table, input, out, n)
     }
 }
 
@@ -887,6 +1053,45 @@ mod tests {
         t.evaluate();
         for _ in 0..steps {
             t.step(dt, loads).unwrap();
+        }
+    }
+
+    #[test]
+    fn load_sines_match_direct_sines() {
+        let mut out = vec![0.0; 49];
+        for &(n, xr) in &[(49usize, 0.013), (48, 7.77), (26, 15.3), (1, 3.0), (2, 0.5)] {
+            FlexibleTrack::sines(n, 15.6, xr, &mut out);
+            for k in 0..n {
+                let want = ((k + 1) as f64 * PI * xr / 15.6).sin();
+                assert!((out[k] - want).abs() < 1e-13, "n {n} x {xr} k {k}: {} vs {want}", out[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn half_sine_products_equal_the_dense_ones() {
+        // even and odd bay counts, fewer, as many and more modes than supports
+        for &(spans, n) in &[(26usize, 26usize), (25, 25), (48, 48), (10, 4), (11, 30), (4, 1)] {
+            let ns = spans - 1;
+            let s = |i: usize, k: usize| ((k + 1) as f64 * PI * (i + 1) as f64 / spans as f64).sin();
+            let u: Vec<[f64; 8]> = (0..n).map(|k| std::array::from_fn(|c| ((k * 8 + c) as f64 * 0.37).sin())).collect();
+            let f: Vec<[f64; 8]> = (0..ns).map(|i| std::array::from_fn(|c| ((i * 8 + c) as f64 * 0.71).cos())).collect();
+            let mut p = kernels::SineProducts::new(spans, n);
+            let (mut r, mut g) = (vec![[0.0; 8]; ns], vec![[0.0; 8]; n]);
+            p.forward(&u, &mut r);
+            p.backward(&f, &mut g);
+            for i in 0..ns {
+                for c in 0..8 {
+                    let want: f64 = (0..n).map(|k| s(i, k) * u[k][c]).sum();
+                    assert!((r[i][c] - want).abs() < 1e-12 * (n as f64), "fwd {spans}/{n} i {i}: {} vs {want}", r[i][c]);
+                }
+            }
+            for k in 0..n {
+                for c in 0..8 {
+                    let want: f64 = (0..ns).map(|i| s(i, k) * f[i][c]).sum();
+                    assert!((g[k][c] - want).abs() < 1e-12 * (ns as f64), "bwd {spans}/{n} k {k}: {} vs {want}", g[k][c]);
+                }
+            }
         }
     }
 
