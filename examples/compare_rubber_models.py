@@ -96,7 +96,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="where the PNG goes (default: the sweep directory)")
     ap.add_argument("--joint", default="primary_joint_lat_ws1R")
     a = ap.parse_args(argv)
-    dirs = sorted(p for p in a.sweep_dir.iterdir() if (p / "results.h5").exists() and (p / "case.toml").exists())
+    root = a.sweep_dir / "cases" if (a.sweep_dir / "cases").is_dir() else a.sweep_dir
+    dirs = sorted(p for p in root.iterdir() if (p / "results.h5").exists() and (p / "case.toml").exists())
     if not dirs:
         print(f"no finished cases under {a.sweep_dir}", file=sys.stderr)
         return 2
