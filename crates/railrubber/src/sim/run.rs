@@ -144,7 +144,11 @@ impl Sim {
         } else {
             Irregularity::none()
         };
-        let rail_head = if case.track.model == TrackKind::Flexible { case.track.parameters()?.rail.head_offset } else { 0.0 };
+        // Rail roll coupling (load moment, head motion) with the profile contact only: the
+        // simplified model puts every contact at the head centre and its automatic flange
+        // stiffness already stands for the rail's lateral compliance under the flange.
+        let rolls = case.track.model == TrackKind::Flexible && case.contact.model == ContactModel::Profile;
+        let rail_head = if rolls { case.track.parameters()?.rail.head_offset } else { 0.0 };
         let wheel_x: Vec<f64> = model.bodies.iter().filter(|b| b.kind == BodyKind::Wheelset).map(|b| case.start + b.pos[0]).collect();
         let track = case.track.build_for_wheels(case.integrator, &wheel_x, 2 * model.bodies.len())?;
         if let Track::Flexible(t) = &track {
