@@ -328,3 +328,20 @@ fn a_carried_body_adds_the_moment_of_its_frame_loads_to_its_carrier() {
     // The spin DOF gets nothing from the motor's frame loads.
     assert!(gen[0][4] == 0.0, "{}", gen[0][4]);
 }
+
+#[test]
+fn flexible_profile_irregular_runs_repeat_bitwise() {
+    // The paper's configuration (per-bogie track windows, profile contact, rail roll coupling,
+    // SOE joints) with irregularities: two runs of the same text give the same bits.
+    let text = "speed_kmh = 70.0\ndt = 1e-5\nduration = 0.4\noutput_rate = 1000.0\n[track]\nmodel = 'flexible'\n[contact]\nmodel = 'profile'\n[irregularities]\nenabled = true\n[[line]]\nkind = 'tangent'\nlength = 500.0\n";
+    let a = run(Case::from_toml(text).unwrap(), None).unwrap();
+    let b = run(Case::from_toml(text).unwrap(), None).unwrap();
+    assert!(a.stop.is_none(), "{:?}", a.stop);
+    for (x, y) in a.channels.iter().zip(&b.channels) {
+        assert!(x.data.iter().zip(&y.data).all(|(p, q)| p.to_bits() == q.to_bits()), "{} differs", x.name);
+    }
+    // and the irregularities have reached the wheels by then (5 m lead + fade-in)
+    let q = a.channel("ws1L.Q").unwrap();
+    let spread = q.iter().fold(f64::MIN, |m, v| m.max(*v)) - q.iter().fold(f64::MAX, |m, v| m.min(*v));
+    assert!(spread > 100.0, "wheel load varies by {spread} N only");
+}
