@@ -1,10 +1,11 @@
 """Real-time factor of the paper's curve case (examples/liu2024_curve.toml): flexible track and
-vehicle-only rigid track, each run once by default (no loops: the machine is shared). By default
+vehicle-only rigid track, the whole 32 s case three times each by default (medians: single runs
+on the shared machine scatter by +-20 %). By default
 prints one JSON line per run for `make bench` (wall seconds per simulated second, so lower is
 better); --markdown prints a table row per run. docs/benchmarks/vehicle.md records the numbers.
 Wall and process CPU time both cover the time loop only (not the setup).
 
-    .venv/bin/python benches/bench_vehicle_rtf.py [--dt 1e-5] [--duration 4] [--markdown]
+    .venv/bin/python benches/bench_vehicle_rtf.py [--dt 1e-5] [--duration 32] [--markdown]
         [--repeat 3] [--runs rigid:1e-5,rigid:auto]
     .venv/bin/python benches/bench_vehicle_rtf.py --compare [--duration 32]
         # rigid track at dt = 1e-5 and dt = "auto": circle means of the joint force and its
@@ -62,9 +63,9 @@ def circle_summary(raw: dict) -> dict:
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--dt", default="1e-5", help="step for the default runs (s)")
-    ap.add_argument("--duration", type=float, default=None, help="simulated s (default 4; 32 with --compare)")
+    ap.add_argument("--duration", type=float, default=None, help="simulated s (default 32, the whole case)")
     ap.add_argument("--markdown", action="store_true")
-    ap.add_argument("--repeat", type=int, default=1, help="runs of each case; medians are printed")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each case; medians are printed")
     ap.add_argument("--runs", default=None, help="comma list of track:dt, e.g. rigid:1e-5,rigid:auto "
                     "(default flexible:DT,rigid:DT,rigid:auto)")
     ap.add_argument("--compare", action="store_true", help="rigid track, dt = 1e-5 against dt = auto")
@@ -85,7 +86,7 @@ def main():
             t = raw["meta"]["steps_done"] * raw["meta"]["dt"]
             print(f"| time loop dt = {dt} | wall {wall:.2f} s (RTF {t / wall:.1f}) | CPU {cpu:.2f} s (RTF {t / cpu:.1f}) | |")
         return
-    dur = a.duration or 4.0
+    dur = a.duration or 32.0
     runs = a.runs.split(",") if a.runs else [f"flexible:{a.dt}", f"rigid:{a.dt}", "rigid:auto"]
     if a.markdown:
         print("| track | dt (s) | simulated (s) | runs | wall (s), median | CPU (s), median | real-time factor (wall / CPU) |")
@@ -106,7 +107,7 @@ def main():
             print(json.dumps({"group": "coupled curve case (wall s per simulated s)",
                               "name": f"{model} track, dt = {dt} ({step:.4g} s), {t:.1f} s simulated",
                               "median_s": wall / t,
-                              "note": f"real-time factor {t / wall:.2f} (CPU {t / cpu:.2f})"}))
+                              "note": f"real-time factor {t / wall:.2f} (CPU {t / cpu:.2f}), median of {a.repeat}"}))
 
 
 if __name__ == "__main__":
