@@ -526,8 +526,9 @@ impl Sim {
         if !(r.amax() <= 1e-5 * weight) {
             let p = self.line.point_at(self.case.start);
             let hint = if p.curvature != 0.0 || p.cant != 0.0 {
-                // Known limitation: without creep only the normal forces carry the unbalanced
-                // lateral load, and the Newton steps land on the flanges' non-smooth contact.
+                // Known limitation (docs/theory/vehicle.md, section 10): from the zero start the
+                // Newton steps do not find the curved-track equilibrium (non-smooth flange and
+                // bump-stop contacts; it fails at the local balance speed too).
                 format!("; start = {} m is inside a curve or transition (curvature {:.3e} 1/m, cant {:.4} rad): start the case on a tangent", self.case.start, p.curvature, p.cant)
             } else {
                 String::new()
