@@ -200,6 +200,48 @@ pub struct Elem {
     pub comp: Components,
 }
 
+impl Elem {
+    /// Force of the element on `to`, in the axes of `to`'s frame, for deflection d and its rate
+    /// dd. Commit advances a rubber element's memory and keeps its components; Static takes a
+    /// rubber element's elastic part only.
+    #[inline]
+    fn law_force(&mut self, d: &V3, dd: &V3, mode: Mode) -> V3 {
+        match &mut self.law {
+            Law::Linear { k, c } => [k[0] * d[0] + c[0] * dd[0], k[1] * d[1] + c[1] * dd[1], k[2] * d[2] + c[2] * dd[2]],
+            Law::Bump { axis, gap, k, c } => {
+                let x = d[*axis];
+                let over = x.abs() - *gap;
+                let mut f = [0.0; 3];
+                if over > 0.0 {
+                    let fel = *k * over * x.signum();
+                    let fv = *c * dd[*axis];
+                    // A stop pushes only; damping must not pull the bodies into contact.
+                    f[*axis] = if fel * (fel + fv) > 0.0 { fel + fv } else { 0.0 };
+                }
+                f
+            }
+            Law::Rubber { axis, el } => {
+                let x = d[*axis];
+                let comp = match mode {
+                    Mode::Commit => el.step(x, dd[*axis]),
+                    Mode::Trial => el.trial(x, dd[*axis]),
+                    Mode::Static => match el {
+                        Element::Composite(c) => Components { elastic: c.params.k * x, friction: 0.0, viscous: 0.0 },
+                        Element::KelvinVoigt(k) => Components { elastic: k.k * x, friction: 0.0, viscous: 0.0 },
+                        other => other.trial(x, 0.0),
+                    },
+                };
+                if mode == Mode::Commit {
+                    self.comp = comp;
+                }
+                let mut f = [0.0; 3];
+                f[*axis] = comp.total();
+                f
+            }
+        }
+    }
+}
+
 /// Positions and rates of one body (all six, zero where inactive). For a wheelset the pitch
 /// slot is zero: its pitch DOF is the spin perturbation, which does not move the axle boxes;
 /// its rate is in `spin`.
@@ -490,39 +532,7 @@ impl Model {
             let a = &self.atts[e.att];
             let (d, dd) = (a.d, a.dd);
             // Force of the element on `to`, in the axes of `to`'s frame.
-            let f: V3 = match &mut e.law {
-                Law::Linear { k, c } => [k[0] * d[0] + c[0] * dd[0], k[1] * d[1] + c[1] * dd[1], k[2] * d[2] + c[2] * dd[2]],
-                Law::Bump { axis, gap, k, c } => {
-                    let x = d[*axis];
-                    let over = x.abs() - *gap;
-                    let mut f = [0.0; 3];
-                    if over > 0.0 {
-                        let fel = *k * over * x.signum();
-                        let fv = *c * dd[*axis];
-                        // A stop pushes only; damping must not pull the bodies into contact.
-                        f[*axis] = if fel * (fel + fv) > 0.0 { fel + fv } else { 0.0 };
-                    }
-                    f
-                }
-                Law::Rubber { axis, el } => {
-                    let x = d[*axis];
-                    let comp = match mode {
-                        Mode::Commit => el.step(x, dd[*axis]),
-                        Mode::Trial => el.trial(x, dd[*axis]),
-                        Mode::Static => match el {
-                            Element::Composite(c) => Components { elastic: c.params.k * x, friction: 0.0, viscous: 0.0 },
-                            Element::KelvinVoigt(k) => Components { elastic: k.k * x, friction: 0.0, viscous: 0.0 },
-                            other => other.trial(x, 0.0),
-                        },
-                    };
-                    if mode == Mode::Commit {
-                        e.comp = comp;
-                    }
-                    let mut f = [0.0; 3];
-                    f[*axis] = comp.total();
-                    f
-                }
-            };
+            let f = e.law_force(&d, &dd, mode);
             if mode == Mode::Commit {
                 e.d = d;
             }
@@ -678,7 +688,8 @@ mod shared_attachment_tests {
     use crate::line::alignment::Hand;
 
     /// The element loop before attachments were shared (one relative-motion evaluation per
-    /// element, its own geometric rate memory), kept verbatim as the reference.
+    /// element, its own geometric rate memory), kept as the reference; the force laws are the
+    /// shared `Elem::law_force`.
     fn reference_element_forces(m: &mut Model, g_prev: &mut [(V3, bool)], al: &dyn Alignment, s: f64, p0: &TrackPoint, frames: &[Frame], st: &[BodyState], dt: f64, mode: Mode, gen: &mut [[f64; 6]]) {
         let pair_rt = |fi: &Frame, fj: &Frame| {
             let dt_ = [fi.t[0] - fj.t[0], fi.t[1] - fj.t[1], fi.t[2] - fj.t[2]];
@@ -705,38 +716,7 @@ mod shared_attachment_tests {
             let d = [g[0] + rui[0] - uj[0], g[1] + rui[1] - uj[1], g[2] + rui[2] - uj[2]];
             let gdot = if *started && mode == Mode::Commit { [(g[0] - gp[0]) / dt, (g[1] - gp[1]) / dt, (g[2] - gp[2]) / dt] } else { [0.0; 3] };
             let dd = if mode == Mode::Static { [0.0; 3] } else { [rudi[0] - udj[0] + gdot[0], rudi[1] - udj[1] + gdot[1], rudi[2] - udj[2] + gdot[2]] };
-            let f: V3 = match &mut e.law {
-                Law::Linear { k, c } => [k[0] * d[0] + c[0] * dd[0], k[1] * d[1] + c[1] * dd[1], k[2] * d[2] + c[2] * dd[2]],
-                Law::Bump { axis, gap, k, c } => {
-                    let x = d[*axis];
-                    let over = x.abs() - *gap;
-                    let mut f = [0.0; 3];
-                    if over > 0.0 {
-                        let fel = *k * over * x.signum();
-                        let fv = *c * dd[*axis];
-                        f[*axis] = if fel * (fel + fv) > 0.0 { fel + fv } else { 0.0 };
-                    }
-                    f
-                }
-                Law::Rubber { axis, el } => {
-                    let x = d[*axis];
-                    let comp = match mode {
-                        Mode::Commit => el.step(x, dd[*axis]),
-                        Mode::Trial => el.trial(x, dd[*axis]),
-                        Mode::Static => match el {
-                            Element::Composite(c) => Components { elastic: c.params.k * x, friction: 0.0, viscous: 0.0 },
-                            Element::KelvinVoigt(k) => Components { elastic: k.k * x, friction: 0.0, viscous: 0.0 },
-                            other => other.trial(x, 0.0),
-                        },
-                    };
-                    if mode == Mode::Commit {
-                        e.comp = comp;
-                    }
-                    let mut f = [0.0; 3];
-                    f[*axis] = comp.total();
-                    f
-                }
-            };
+            let f = e.law_force(&d, &dd, mode);
             if mode == Mode::Commit {
                 *gp = g;
                 *started = true;
