@@ -329,6 +329,17 @@ impl FlexibleTrack {
     fn rail_base(&self, rail: usize) -> usize {
         rail * RAIL_BLOCKS * self.n
     }
+    /// Mode k's share (its sine s at the point) of the rail motion, rail block at b.
+    #[inline(always)]
+    fn add_mode(&self, o: &mut RailPoint, b: usize, k: usize, s: f64) {
+        let n = self.n;
+        o.z += s * self.x[b + k];
+        o.vz += s * self.v[b + k];
+        o.y += s * self.x[b + 2 * n + k];
+        o.vy += s * self.v[b + 2 * n + k];
+        o.roll += s * self.x[b + 4 * n + k];
+        o.vroll += s * self.v[b + 4 * n + k];
+    }
     fn sup_base(&self) -> usize {
         2 * RAIL_BLOCKS * self.n
     }
@@ -741,12 +752,7 @@ impl TrackModel for FlexibleTrack {
         let b = self.rail_base(rail);
         let mut out = RailPoint::default();
         for k in 0..n {
-            out.z += s * self.x[b + k];
-            out.vz += s * self.v[b + k];
-            out.y += s * self.x[b + 2 * n + k];
-            out.vy += s * self.v[b + 2 * n + k];
-            out.roll += s * self.x[b + 4 * n + k];
-            out.vroll += s * self.v[b + 4 * n + k];
+            self.add_mode(&mut out, b, k, s);
             let nx = c2 * s - sp;
             sp = s;
             s = nx;
@@ -769,12 +775,7 @@ impl TrackModel for FlexibleTrack {
         // same sums in the same order as two rail_point calls: bitwise equal results
         for k in 0..n {
             for (o, b) in out.iter_mut().zip([b0, b1]) {
-                o.z += s * self.x[b + k];
-                o.vz += s * self.v[b + k];
-                o.y += s * self.x[b + 2 * n + k];
-                o.vy += s * self.v[b + 2 * n + k];
-                o.roll += s * self.x[b + 4 * n + k];
-                o.vroll += s * self.v[b + 4 * n + k];
+                self.add_mode(o, b, k, s);
             }
             let nx = c2 * s - sp;
             sp = s;
