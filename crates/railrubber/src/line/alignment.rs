@@ -227,18 +227,22 @@ impl Alignment {
     #[inline]
     pub fn curvature_in(&self, i: usize, s: f64) -> f64 {
         let g = &self.segments[i];
-        let u = (s - g.s0).clamp(0.0, g.length);
-        let du = (g.k1 - g.k0) * u;
-        g.k0 + if g.k1 == g.k0 { du } else { du / g.length }
+        Self::ramp(g.s0, g.length, g.k0, g.k1, s)
     }
 
     /// [`Self::cant`] with the segment index `i` of s already known.
     #[inline]
     pub fn cant_in(&self, i: usize, s: f64) -> f64 {
         let g = &self.segments[i];
-        let u = (s - g.s0).clamp(0.0, g.length);
-        let du = (g.c1 - g.c0) * u;
-        g.c0 + if g.c1 == g.c0 { du } else { du / g.length }
+        Self::ramp(g.s0, g.length, g.c0, g.c1, s)
+    }
+
+    /// Linear from a0 at s0 to a1 at s0 + length, held at the ends.
+    #[inline(always)]
+    fn ramp(s0: f64, length: f64, a0: f64, a1: f64, s: f64) -> f64 {
+        let u = (s - s0).clamp(0.0, length);
+        let du = (a1 - a0) * u;
+        a0 + if a1 == a0 { du } else { du / length }
     }
 
     /// [`Self::heading`] with the segment index `i` of s already known.
