@@ -144,13 +144,15 @@ impl Sim {
         } else {
             Irregularity::none()
         };
+        let wheel_x: Vec<f64> = model.bodies.iter().filter(|b| b.kind == BodyKind::Wheelset).map(|b| case.start + b.pos[0]).collect();
+        let track = case.track.build_for_wheels(case.integrator, &wheel_x, 2 * model.bodies.len())?;
         // Rail roll coupling (load moment, head motion) with the profile contact only: the
         // simplified model puts every contact at the head centre and its automatic flange
         // stiffness already stands for the rail's lateral compliance under the flange.
-        let rolls = case.track.model == TrackKind::Flexible && case.contact.model == ContactModel::Profile;
-        let rail_head = if rolls { case.track.parameters()?.rail.head_offset } else { 0.0 };
-        let wheel_x: Vec<f64> = model.bodies.iter().filter(|b| b.kind == BodyKind::Wheelset).map(|b| case.start + b.pos[0]).collect();
-        let track = case.track.build_for_wheels(case.integrator, &wheel_x, 2 * model.bodies.len())?;
+        let rail_head = match &track {
+            Track::Flexible(t) if case.contact.model == ContactModel::Profile => t.windows()[0].params().rail.head_offset,
+            _ => 0.0,
+        };
         if let Track::Flexible(t) = &track {
             t.check_dt(case.dt)?;
         }
