@@ -623,11 +623,8 @@ pub enum Mode {
 /// Displacement and velocity of a point at arm r on a body (small rotations).
 #[inline]
 pub fn point_motion(s: &BodyState, r: &V3) -> (V3, V3) {
-    let th = [s.q[3], s.q[4], s.q[5]];
-    let om = [s.u[3], s.u[4], s.u[5]];
-    let a = cross(&th, r);
-    let b = cross(&om, r);
-    ([s.q[0] + a[0], s.q[1] + a[1], s.q[2] + a[2]], [s.u[0] + b[0], s.u[1] + b[1], s.u[2] + b[2]])
+    let (u, ud, _) = point_motion_arm(s, r);
+    (u, ud)
 }
 
 /// [`point_motion`] and the rotation part theta x r of the displacement (the arm's change).
@@ -657,14 +654,7 @@ fn apply_at(gen: &mut [f64; 6], arm: &V3, f: V3) {
 pub fn apply(gen: &mut [f64; 6], s: &BodyState, r: &V3, f: V3) {
     let th = [s.q[3], s.q[4], s.q[5]];
     let rr = cross(&th, r);
-    let arm = [r[0] + rr[0], r[1] + rr[1], r[2] + rr[2]];
-    let m = cross(&arm, &f);
-    gen[0] += f[0];
-    gen[1] += f[1];
-    gen[2] += f[2];
-    gen[3] += m[0];
-    gen[4] += m[1];
-    gen[5] += m[2];
+    apply_at(gen, &[r[0] + rr[0], r[1] + rr[1], r[2] + rr[2]], f);
 }
 
 #[cfg(test)]
